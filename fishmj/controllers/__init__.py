@@ -1,0 +1,26 @@
+"""Controllers by name: ``pddpg``, ``nmpc``, ``los`` (see ``make_controller``)."""
+
+from __future__ import annotations
+
+import importlib
+
+from fishmj.controllers.base import Controller, Role, StepStats, action_bounds
+from fishmj.errors import InputError
+
+# name -> "module:Class"; modules are imported on first use (torch and CasADi load slowly).
+CONTROLLERS: dict[str, str] = {
+    "los": "fishmj.controllers.los:LOSController",
+    "nmpc": "fishmj.controllers.nmpc:NMPCController",
+    "pddpg": "fishmj.controllers.pddpg:PDDPGController",
+}
+
+
+def make_controller(name: str, role: Role = "follower", **kwargs) -> Controller:
+    """Build the controller called ``name`` for ``role``; ``kwargs`` go to its constructor."""
+    if name not in CONTROLLERS:
+        raise InputError(f"controller {name!r}: expected one of {', '.join(CONTROLLERS)}")
+    module, cls = CONTROLLERS[name].split(":")
+    return getattr(importlib.import_module(module), cls)(role=role, **kwargs)
+
+
+__all__ = ["CONTROLLERS", "Controller", "Role", "StepStats", "action_bounds", "make_controller"]

@@ -1,0 +1,163 @@
+"""The paper's 3-DOF fish, eqs (2)-(7), written once for numpy, CasADi and torch.
+
+State order ``(x, y, phi, u, v, r)``, action order ``(tau_u, tau_r)``. The equations live only in
+:func:`_rhs`, which works on components; thin backends unpack arrays into components and pack
+the result, so the same lines serve
+
+* numpy arrays with any leading batch dimensions (``(..., 6)`` and ``(..., 2)``, broadcast),
+* a single fish as plain Python floats (the fast path for 1-D numpy input),
+* CasADi ``SX``/``MX``/``DM`` column vectors (for NMPC),
+* torch tensors with leading batch dimensions (batched and differentiable).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from fishmj.errors import InputError
+from fishmj.params import TABLE1, FishParams
+
+STATE_DIM = 6
+ACTION_DIM = 2
+CONTROL_PERIOD = 0.1  # s, Sec. 4
+
+Components = tuple[Any, ...]
+
+
+def _rhs(s: Components, a: Components, p: FishParams, cos: Callable, sin: Callable) -> Components:
+    """Time derivative of (x, y, phi, u, v, r): kinematics eqs (2)-(4), dynamics eqs (5)-(7)."""
+    _, _, phi, u, v, r = s
+    tau_u, tau_r = a
+    c, sn = cos(phi), sin(phi)
+    return (
+        u * c - v * sn,
+        u * sn + v * c,
+        r,
+        (tau_u + p.m22 * v * r - p.d11 * u) * (1.0 / p.m11),
+        (-p.m11 * u * r - p.d22 * v) * (1.0 / p.m22),
+        (tau_r + (p.m11 - p.m22) * u * v - p.d33 * r) * (1.0 / p.m33),
+    )
+
+
+class _Backend:
+    """How one array library unpacks an array into components and packs them back."""
+
+    def __init__(self, unpack: Callable, pack: Callable, cos: Callable, sin: Callable):
+        self.unpack, self.pack, self.cos, self.sin = unpack, pack, cos, sin
+
+
+def _check_last_dim(name: str, shape: Sequence[int], n: int) -> None:
+    if len(shape) == 0 or shape[-1] != n:
+        raise InputError(f"{name}: expected last dimension {n}, got shape {tuple(shape)}")
+
+
+def _np_unpack(arr: np.ndarray) -> Components:
+    return tuple(np.ascontiguousarray(np.moveaxis(arr, -1, 0)))
+
+
+def _np_pack(comps: Components) -> np.ndarray:
+    return np.stack(np.broadcast_arrays(*comps), axis=-1)
+
+
+_FLOAT = _Backend(
+    unpack=lambda arr: tuple(arr.tolist()),
+    pack=lambda comps: np.array(comps),
+    cos=math.cos,
+    sin=math.sin,
+)
+_NUMPY = _Backend(_np_unpack, _np_pack, np.cos, np.sin)
+
+
+def _backend(state: Any, action: Any) -> tuple[_Backend, Any, Any]:
+    """Pick the backend from the argument types and validate shapes."""
+    casadi = sys.modules.get("casadi")
+    if casadi is not None and isinstance(state, (casadi.SX, casadi.MX, casadi.DM)):
+        _check_last_dim("state", (state.numel(),), STATE_DIM)
+        _check_last_dim("action", (casadi.DM(action).numel() if not hasattr(action, "numel")
+                                   else action.numel(),), ACTION_DIM)
+        be = _Backend(
+            unpack=lambda arr: tuple(arr[i] for i in range(arr.numel())),
+            pack=lambda comps: casadi.vertcat(*comps),
+            cos=casadi.cos,
+            sin=casadi.sin,
+        )
+        return be, state, action
+    torch = sys.modules.get("torch")
+    if torch is not None and isinstance(state, torch.Tensor):
+        _check_last_dim("state", state.shape, STATE_DIM)
+        action = torch.as_tensor(action, dtype=state.dtype, device=state.device)
+        _check_last_dim("action", action.shape, ACTION_DIM)
+        be = _Backend(
+            unpack=lambda arr: tuple(torch.unbind(arr, dim=-1)),
+            pack=lambda comps: torch.stack(torch.broadcast_tensors(*comps), dim=-1),
+            cos=torch.cos,
+            sin=torch.sin,
+        )
+        return be, state, action
+    state = np.asarray(state, dtype=float)
+    action = np.asarray(action, dtype=float)
+    _check_last_dim("state", state.shape, STATE_DIM)
+    _check_last_dim("action", action.shape, ACTION_DIM)
+    if state.ndim == 1 and action.ndim == 1:
+        return _FLOAT, state, action
+    return _NUMPY, state, action
+
+
+def derivative(state: Any, action: Any, params: FishParams = TABLE1) -> Any:
+    """d/dt of ``state`` under ``action`` (eqs 2-7), in the input's array library."""
+    be, state, action = _backend(state, action)
+    return be.pack(_rhs(be.unpack(state), be.unpack(action), params, be.cos, be.sin))
+
+
+def rk4_step(
+    state: Any,
+    action: Any,
+    params: FishParams = TABLE1,
+    dt: float = CONTROL_PERIOD,
+    substeps: int = 1,
+) -> Any:
+    """Advance ``state`` by ``dt`` with ``substeps`` classical RK4 steps, ``action`` held (ZOH)."""
+    if substeps < 1:
+        raise InputError(f"substeps={substeps}: expected an integer >= 1")
+    be, state, action = _backend(state, action)
+    s, a = be.unpack(state), be.unpack(action)
+    h = dt / substeps
+    cos, sin = be.cos, be.sin
+    for _ in range(substeps):
+        k1 = _rhs(s, a, params, cos, sin)
+        k2 = _rhs(tuple(si + (0.5 * h) * ki for si, ki in zip(s, k1)), a, params, cos, sin)
+        k3 = _rhs(tuple(si + (0.5 * h) * ki for si, ki in zip(s, k2)), a, params, cos, sin)
+        k4 = _rhs(tuple(si + h * ki for si, ki in zip(s, k3)), a, params, cos, sin)
+        s = tuple(
+            si + (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
+            for si, q1, q2, q3, q4 in zip(s, k1, k2, k3, k4)
+        )
+    return be.pack(s)
+
+
+def rollout(
+    state: Any,
+    actions: Any,
+    params: FishParams = TABLE1,
+    dt: float = CONTROL_PERIOD,
+    substeps: int = 1,
+) -> np.ndarray:
+    """States after each of ``actions`` (numpy, shape ``(T, ..., 2)``), first row the initial one."""
+    actions = np.asarray(actions, dtype=float)
+    out = [np.asarray(state, dtype=float)]
+    for a in actions:
+        out.append(rk4_step(out[-1], a, params, dt, substeps))
+    return np.stack(out)
+
+
+def kinetic_energy(state: Any, params: FishParams = TABLE1) -> Any:
+    """0.5 (m11 u^2 + m22 v^2 + m33 r^2): the model's kinetic energy (a Lyapunov function when
+    no input acts, since damping only removes it)."""
+    state = np.asarray(state, dtype=float)
+    u, v, r = state[..., 3], state[..., 4], state[..., 5]
+    return 0.5 * (params.m11 * u**2 + params.m22 * v**2 + params.m33 * r**2)

@@ -1,0 +1,5 @@
+"""Error type for bad user input: the CLI turns it into exit status 2 and one stderr line."""
+
+
+class InputError(ValueError):
+    """A user-supplied value, file or name is invalid; the message names it and what was expected."""

@@ -1,0 +1,43 @@
+"""Plants by name: ``analytic``, ``mujoco``, ``mujoco-exact`` (see ``make_plant``)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from fishmj.errors import InputError
+from fishmj.plants.base import Plant
+
+
+def _analytic(**kw) -> Plant:
+    from fishmj.plants.analytic import AnalyticPlant
+
+    return AnalyticPlant(**kw)
+
+
+def _mujoco(**kw) -> Plant:
+    from fishmj.plants.mujoco import MujocoPlant
+
+    return MujocoPlant(exact=False, **kw)
+
+
+def _mujoco_exact(**kw) -> Plant:
+    from fishmj.plants.mujoco import MujocoPlant
+
+    return MujocoPlant(exact=True, **kw)
+
+
+PLANTS: dict[str, Callable[..., Plant]] = {
+    "analytic": _analytic,
+    "mujoco": _mujoco,
+    "mujoco-exact": _mujoco_exact,
+}
+
+
+def make_plant(name: str, n_fish: int = 1, **kwargs) -> Plant:
+    """Build the plant called ``name`` for ``n_fish`` fish; ``kwargs`` go to its constructor."""
+    if name not in PLANTS:
+        raise InputError(f"plant {name!r}: expected one of {', '.join(PLANTS)}")
+    return PLANTS[name](n_fish=n_fish, **kwargs)
+
+
+__all__ = ["PLANTS", "Plant", "make_plant"]

@@ -1,0 +1,71 @@
+"""The plant interface shared by the analytic model and the MuJoCo fish."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from fishmj.dynamics import ACTION_DIM, CONTROL_PERIOD, STATE_DIM
+from fishmj.errors import InputError
+
+
+class Plant(ABC):
+    """N fish advanced one control period at a time under per-fish (tau_u, tau_r).
+
+    States are ``(n_fish, 6)`` arrays ``(x, y, phi, u, v, r)`` with body-frame velocities.
+    ``state`` is the true state; ``observe()`` is what a controller sees (sensor noise, where a
+    plant models it).
+    """
+
+    name: str = "plant"
+
+    def __init__(self, n_fish: int = 1, dt: float = CONTROL_PERIOD):
+        if int(n_fish) != n_fish or n_fish < 1:
+            raise InputError(f"n_fish={n_fish}: expected an integer >= 1")
+        if not np.isfinite(dt) or dt <= 0:
+            raise InputError(f"dt={dt}: expected a finite control period > 0 s")
+        self.n_fish = int(n_fish)
+        self.dt = float(dt)
+        self.time = 0.0
+
+    def reset(self, states: np.ndarray | None = None) -> np.ndarray:
+        """Place every fish at ``states`` ((n_fish, 6) or (6,) for one fish; zeros if None)."""
+        states = self._check("states", states, STATE_DIM, default=0.0)
+        self.time = 0.0
+        self._reset(states)
+        return self.state
+
+    def step(self, actions: np.ndarray) -> np.ndarray:
+        """Hold ``actions`` ((n_fish, 2)) for one control period; return the new true state."""
+        actions = self._check("actions", actions, ACTION_DIM)
+        self._step(actions)
+        self.time += self.dt
+        return self.state
+
+    def observe(self) -> np.ndarray:
+        """The state a controller observes; the true state unless a plant adds noise."""
+        return self.state
+
+    @property
+    @abstractmethod
+    def state(self) -> np.ndarray:
+        """True state of every fish, (n_fish, 6), a fresh array."""
+
+    @abstractmethod
+    def _reset(self, states: np.ndarray) -> None: ...
+
+    @abstractmethod
+    def _step(self, actions: np.ndarray) -> None: ...
+
+    def _check(self, name: str, arr, dim: int, default: float | None = None) -> np.ndarray:
+        if arr is None and default is not None:
+            return np.full((self.n_fish, dim), default)
+        arr = np.asarray(arr, dtype=float)
+        if arr.shape == (dim,) and self.n_fish == 1:
+            arr = arr[None]
+        if arr.shape != (self.n_fish, dim):
+            raise InputError(f"{name}: expected shape ({self.n_fish}, {dim}), got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"{name}: contains NaN or infinite values")
+        return arr
