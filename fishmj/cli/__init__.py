@@ -1,19 +1,24 @@
 """The ``fishmj`` command: one sub-command per module in this package.
 
-Each command module defines ``add_parser(subparsers)`` returning its parser with
-``func=run`` set. User errors (``InputError``) exit with status 2 and one stderr line.
+Every module here that defines ``add_parser(subparsers)`` is a sub-command; it adds its parser
+with ``func`` set (see ``common.add_command``). User errors (``InputError``) exit with status 2
+and one stderr line.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import sys
 
 from fishmj.errors import InputError
 
-# Sub-command modules, in help order.
-COMMANDS = ["simulate"]
+
+
+def _command_modules() -> list:
+    mods = [importlib.import_module(f"{__name__}.{m.name}") for m in pkgutil.iter_modules(__path__)]
+    return [m for m in mods if hasattr(m, "add_parser")]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -23,8 +28,8 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
-        importlib.import_module(f"fishmj.cli.{name}").add_parser(sub)
+    for module in _command_modules():
+        module.add_parser(sub)
     return parser
 
 

@@ -27,12 +27,12 @@ class Plant(ABC):
             raise InputError(f"dt={dt}: expected a finite control period > 0 s")
         self.n_fish = int(n_fish)
         self.dt = float(dt)
-        self.time = 0.0
+        self.steps = 0
 
     def reset(self, states: np.ndarray | None = None) -> np.ndarray:
         """Place every fish at ``states`` ((n_fish, 6) or (6,) for one fish; zeros if None)."""
         states = self._check("states", states, STATE_DIM, default=0.0)
-        self.time = 0.0
+        self.steps = 0
         self._reset(states)
         return self.state
 
@@ -40,8 +40,13 @@ class Plant(ABC):
         """Hold ``actions`` ((n_fish, 2)) for one control period; return the new true state."""
         actions = self._check("actions", actions, ACTION_DIM)
         self._step(actions)
-        self.time += self.dt
+        self.steps += 1
         return self.state
+
+    @property
+    def time(self) -> float:
+        """Seconds since the last reset (control steps times dt, rounded to 1 ns)."""
+        return round(self.steps * self.dt, 9)
 
     def observe(self) -> np.ndarray:
         """The state a controller observes; the true state unless a plant adds noise."""
