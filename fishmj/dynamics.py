@@ -78,8 +78,11 @@ def _backend(state: Any, action: Any) -> tuple[_Backend, Any, Any]:
     casadi = sys.modules.get("casadi")
     if casadi is not None and isinstance(state, (casadi.SX, casadi.MX, casadi.DM)):
         _check_last_dim("state", (state.numel(),), STATE_DIM)
-        _check_last_dim("action", (casadi.DM(action).numel() if not hasattr(action, "numel")
-                                   else action.numel(),), ACTION_DIM)
+        _check_last_dim(
+            "action",
+            (casadi.DM(action).numel() if not hasattr(action, "numel") else action.numel(),),
+            ACTION_DIM,
+        )
         be = _Backend(
             unpack=lambda arr: tuple(arr[i] for i in range(arr.numel())),
             pack=lambda comps: casadi.vertcat(*comps),
@@ -147,7 +150,7 @@ def rollout(
     dt: float = CONTROL_PERIOD,
     substeps: int = 1,
 ) -> np.ndarray:
-    """States after each of ``actions`` (numpy, shape ``(T, ..., 2)``), first row the initial one."""
+    """States after each of ``actions`` (numpy, shape ``(T, ..., 2)``), first row the start."""
     actions = np.asarray(actions, dtype=float)
     out = [np.asarray(state, dtype=float)]
     for a in actions:

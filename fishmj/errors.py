@@ -2,4 +2,4 @@
 
 
 class InputError(ValueError):
-    """A user-supplied value, file or name is invalid; the message names it and what was expected."""
+    """A user-supplied value, file or name is bad; the message names it and what is expected."""

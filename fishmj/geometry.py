@@ -1,4 +1,4 @@
-"""Planar geometry: angle wrapping, distance and bearing error to a target, eq (1) follower targets."""
+"""Planar geometry: angle wrapping, distance and bearing error, eq (1) follower targets."""
 
 from __future__ import annotations
 
@@ -48,7 +48,9 @@ def follower_targets(
     d_f = np.atleast_1d(np.asarray(d_f, dtype=float))
     phi_f = np.atleast_1d(np.asarray(phi_f, dtype=float))
     if d_f.shape != phi_f.shape or d_f.ndim != 1:
-        raise InputError(f"d_f and phi_f: expected equal 1-D shapes, got {d_f.shape}, {phi_f.shape}")
+        raise InputError(
+            f"d_f and phi_f: expected equal 1-D shapes, got {d_f.shape}, {phi_f.shape}"
+        )
     if not (np.all(np.isfinite(d_f)) and np.all(d_f >= 0)):
         raise InputError(f"d_f={d_f.tolist()}: expected finite distances >= 0")
     if not np.all(np.isfinite(phi_f)):

@@ -33,9 +33,7 @@ class FishParams:
             except (TypeError, ValueError):
                 raise InputError(f"fish parameter {f.name}={value!r}: expected a number") from None
             if not math.isfinite(value) or value <= 0.0:
-                raise InputError(
-                    f"fish parameter {f.name}={value}: expected a finite value > 0"
-                )
+                raise InputError(f"fish parameter {f.name}={value}: expected a finite value > 0")
             object.__setattr__(self, f.name, value)
 
     @classmethod
@@ -60,8 +58,12 @@ class FishParams:
     def scaled(self, mass: float = 1.0, damping: float = 1.0) -> FishParams:
         """All inertias times ``mass`` and all damping terms times ``damping``."""
         return FishParams(
-            self.m11 * mass, self.m22 * mass, self.m33 * mass,
-            self.d11 * damping, self.d22 * damping, self.d33 * damping,
+            self.m11 * mass,
+            self.m22 * mass,
+            self.m33 * mass,
+            self.d11 * damping,
+            self.d22 * damping,
+            self.d33 * damping,
         )
 
     def rel_err(self, reference: FishParams) -> dict[str, float]:

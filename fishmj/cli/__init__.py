@@ -15,24 +15,25 @@ import sys
 from fishmj.errors import InputError
 
 
-
 def _command_modules() -> list:
-    mods = [importlib.import_module(f"{__name__}.{m.name}") for m in pkgutil.iter_modules(__path__)]
+    mods = [
+        importlib.import_module(f"{__name__}.{m.name}")
+        for m in pkgutil.iter_modules(__path__)
+        if not m.name.startswith("_")
+    ]
     return [m for m in mods if hasattr(m, "add_parser")]
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fishmj",
-        description="Robotic-fish target following and schooling: models, tasks, controllers, studies.",
+        description="Robotic-fish target following and schooling: models, tasks, controllers.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in _command_modules():
         module.add_parser(sub)
     return parser
-
-
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -43,7 +44,3 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"fishmj {args.command}: error: {exc}", file=sys.stderr)
         return 2
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

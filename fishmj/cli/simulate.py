@@ -13,7 +13,9 @@ from fishmj.plants import PLANTS, make_plant
 def add_parser(sub) -> None:
     p = add_command(sub, "simulate", "open-loop run: actions CSV in, state CSV out", run)
     p.add_argument("--plant", default="analytic", help=f"one of {', '.join(PLANTS)}")
-    p.add_argument("--actions", required=True, help="CSV with header tau_u,tau_r, one row per 0.1 s")
+    p.add_argument(
+        "--actions", required=True, help="CSV with header tau_u,tau_r, one row per 0.1 s"
+    )
     p.add_argument("--init", default="0,0,0,0,0,0", help="initial state x,y,phi,u,v,r")
     p.add_argument("--out", default=None, help="output CSV (t,x,y,phi,u,v,r); stdout if omitted")
 
@@ -23,7 +25,10 @@ def check_action_limits(path: str, actions: np.ndarray) -> None:
     lim = paper()["actions"]
     (t_lo, t_hi), (m_lo, m_hi) = lim["follower_thrust"], lim["yaw_moment"]
     bad = np.flatnonzero(
-        (actions[:, 0] < t_lo) | (actions[:, 0] > t_hi) | (actions[:, 1] < m_lo) | (actions[:, 1] > m_hi)
+        (actions[:, 0] < t_lo)
+        | (actions[:, 0] > t_hi)
+        | (actions[:, 1] < m_lo)
+        | (actions[:, 1] > m_hi)
     )
     if bad.size:
         row = bad[0]

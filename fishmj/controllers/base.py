@@ -17,7 +17,7 @@ Role = Literal["leader", "follower"]
 
 
 def action_bounds(role: Role) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) of (tau_u, tau_r) for a role: Sec. 3.1.2, leader 0-6 N, follower 0-8 N, +-6 N m."""
+    """(low, high) of (tau_u, tau_r): Sec. 3.1.2, leader 0-6 N, follower 0-8 N, +-6 N m."""
     lim = paper()["actions"]
     if role not in ("leader", "follower"):
         raise InputError(f"role={role!r}: expected 'leader' or 'follower'")

@@ -1,0 +1,135 @@
+"""The NMPC optimal control problem of Sec. 3.2 (eqs 12-17) and the solvers that solve it.
+
+Kept apart from the controller (:mod:`fishmj.controllers.nmpc`) and from the simulator (the
+plants), as do-mpc separates model, controller and simulator: this module only turns a
+configuration into a CasADi NLP and a compiled solver Function.
+
+Discretisation: direct multiple shooting on the control grid (``horizon`` steps of ``dt``), one
+RK4 step of :func:`fishmj.dynamics.rk4_step` per interval on CasADi symbols (the same
+discretisation as the analytic plant, so the model matches it exactly). The integral of eq (12)
+becomes the sum over the grid of eq (15), plus the terminal penalty eq (16):
+
+    J = sum_{k<T} e_k' Q e_k + u_k' R u_k + e_T' K e_T,   e_k = (x_k - x_g, y_k - y_g, phi_k - phi_d)
+
+Decision vector ``w = (s_0, a_0, s_1, a_1, ..., s_T)`` (stage-interleaved, which keeps the KKT
+matrix banded for the sparse QP solver); parameters ``p = (s_measured (6), target (2), phi_d)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+
+from fishmj.dynamics import ACTION_DIM, STATE_DIM, rk4_step
+from fishmj.errors import InputError
+from fishmj.params import FishParams
+
+N_PARAMS = STATE_DIM + 3  # measured state, target (x, y), heading reference
+
+
+@dataclass(frozen=True)
+class OCPConfig:
+    """Everything that fixes the NLP; hashable so that equal configurations share one solver."""
+
+    params: FishParams
+    dt: float
+    horizon: int
+    Q: tuple[float, float, float]
+    R: tuple[float, float]
+    K: tuple[float, float, float]
+    low: tuple[float, float]
+    high: tuple[float, float]
+    substeps: int = 1
+
+    def __post_init__(self) -> None:
+        if int(self.horizon) != self.horizon or self.horizon < 1:
+            raise InputError(f"horizon={self.horizon}: expected an integer >= 1")
+        for name in ("Q", "R", "K"):
+            w = getattr(self, name)
+            if not all(np.isfinite(w)) or min(w) < 0:
+                raise InputError(f"{name}={list(w)}: expected finite weights >= 0")
+
+    @property
+    def n_w(self) -> int:
+        return self.horizon * (STATE_DIM + ACTION_DIM) + STATE_DIM
+
+    def layout(self) -> tuple[np.ndarray, np.ndarray]:
+        """Index arrays into ``w``: states (T+1, 6) and actions (T, 2)."""
+        stride = STATE_DIM + ACTION_DIM
+        starts = np.arange(self.horizon + 1) * stride
+        xi = starts[:, None] + np.arange(STATE_DIM)
+        ui = starts[:-1, None] + STATE_DIM + np.arange(ACTION_DIM)
+        return xi, ui
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lbw, ubw): actions inside eq (17), states free."""
+        lbw, ubw = np.full(self.n_w, -np.inf), np.full(self.n_w, np.inf)
+        _, ui = self.layout()
+        lbw[ui], ubw[ui] = self.low, self.high
+        return lbw, ubw
+
+
+def build_nlp(cfg: OCPConfig) -> dict[str, ca.SX]:
+    """The multiple-shooting NLP ``{x, p, f, g}``; ``g == 0`` holds the shooting gaps."""
+    w = ca.SX.sym("w", cfg.n_w)
+    p = ca.SX.sym("p", N_PARAMS)
+    xi, ui = cfg.layout()
+    s = [w[idx.tolist()] for idx in xi]
+    a = [w[idx.tolist()] for idx in ui]
+    ref = ca.vertcat(p[STATE_DIM], p[STATE_DIM + 1], p[STATE_DIM + 2])
+    Q, R, K = (ca.diag(ca.DM(v)) for v in (cfg.Q, cfg.R, cfg.K))
+
+    def err(sk: ca.SX) -> ca.SX:
+        return sk[:3] - ref
+
+    f = err(s[-1]).T @ K @ err(s[-1])
+    gaps = [s[0] - p[:STATE_DIM]]
+    for k in range(cfg.horizon):
+        f += err(s[k]).T @ Q @ err(s[k]) + a[k].T @ R @ a[k]
+        gaps.append(s[k + 1] - rk4_step(s[k], a[k], cfg.params, cfg.dt, cfg.substeps))
+    return {"x": w, "p": p, "f": f, "g": ca.vertcat(*gaps)}
+
+
+_QUIET = {"print_time": False, "error_on_fail": False}
+
+
+def _solver_options(name: str, max_iter: int | None) -> tuple[str, dict]:
+    """CasADi plugin and quiet options for the named solver."""
+    if name == "sqp":
+        opts = {
+            "qpsol": "qrqp",
+            "hessian_approximation": "exact",
+            "print_header": False,
+            "print_iteration": False,
+            "print_status": False,
+            "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
+        }
+        if max_iter is not None:
+            opts["max_iter"] = max_iter
+        return "sqpmethod", opts
+    if name == "ipopt":
+        ipopt = {"print_level": 0, "sb": "yes"}
+        if max_iter is not None:
+            ipopt["max_iter"] = max_iter
+        return "ipopt", {"ipopt": ipopt}
+    if name == "fatrop":
+        fatrop = {"print_level": 0}
+        if max_iter is not None:
+            fatrop["max_iter"] = max_iter
+        return "fatrop", {"structure_detection": "auto", "fatrop": fatrop}
+    raise InputError(f"solver={name!r}: expected one of {', '.join(SOLVERS)}")
+
+
+SOLVERS = ("sqp", "ipopt", "fatrop")
+"""Solver names: ``sqp`` (sqpmethod + qrqp, exact Hessian; the fast default), ``ipopt`` (the
+reference), ``fatrop`` (structure-exploiting interior point)."""
+
+
+@lru_cache(maxsize=32)
+def make_solver(cfg: OCPConfig, name: str = "sqp", max_iter: int | None = None) -> ca.Function:
+    """The compiled NLP solver for ``cfg``, shared by every controller with the same settings."""
+    plugin, opts = _solver_options(name, max_iter)
+    return ca.nlpsol(f"nmpc_{name}", plugin, build_nlp(cfg), {**_QUIET, **opts})
