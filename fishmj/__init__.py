@@ -4,8 +4,13 @@ Models (analytic eqs 2-7 and MuJoCo fish), dm_control tasks, controllers (PDDPG,
 and the studies of Sec. 4.
 """
 
-from fishmj.dynamics import derivative, rk4_step
-from fishmj.params import TABLE1, FishParams
+import os
+
+# Off-screen rendering: EGL unless the user chose another backend (set before MuJoCo loads GL).
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from fishmj.dynamics import derivative, rk4_step  # noqa: E402
+from fishmj.params import TABLE1, FishParams  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["TABLE1", "FishParams", "derivative", "rk4_step"]

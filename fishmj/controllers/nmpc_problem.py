@@ -9,7 +9,8 @@ RK4 step of :func:`fishmj.dynamics.rk4_step` per interval on CasADi symbols (the
 discretisation as the analytic plant, so the model matches it exactly). The integral of eq (12)
 becomes the sum over the grid of eq (15), plus the terminal penalty eq (16):
 
-    J = sum_{k<T} e_k' Q e_k + u_k' R u_k + e_T' K e_T,   e_k = (x_k - x_g, y_k - y_g, phi_k - phi_d)
+    J = sum_{k<T} (e_k' Q e_k + u_k' R u_k) + e_T' K e_T,
+    e_k = (x_k - x_g, y_k - y_g, phi_k - phi_d)
 
 Decision vector ``w = (s_0, a_0, s_1, a_1, ..., s_T)`` (stage-interleaved, which keeps the KKT
 matrix banded for the sparse QP solver); parameters ``p = (s_measured (6), target (2), phi_d)``.
@@ -93,10 +94,15 @@ def build_nlp(cfg: OCPConfig) -> dict[str, ca.SX]:
     return {"x": w, "p": p, "f": f, "g": ca.vertcat(*gaps)}
 
 
-_QUIET = {"print_time": False, "error_on_fail": False}
+SOLVERS = ("sqp", "ipopt", "fatrop")
+"""Solver names: ``sqp`` (sqpmethod + qrqp, exact Hessian; the fast default), ``ipopt`` (the
+reference), ``fatrop`` (structure-exploiting interior point)."""
 
 
-def _solver_options(name: str, max_iter: int | None) -> tuple[str, dict]:
+_QUIET = {"print_time": False, "error_on_fail": False, "show_eval_warnings": False}
+
+
+def _solver_options(name: str, max_iter: int | None, n_g: int) -> tuple[str, dict]:
     """CasADi plugin and quiet options for the named solver."""
     if name == "sqp":
         opts = {
@@ -119,17 +125,13 @@ def _solver_options(name: str, max_iter: int | None) -> tuple[str, dict]:
         fatrop = {"print_level": 0}
         if max_iter is not None:
             fatrop["max_iter"] = max_iter
-        return "fatrop", {"structure_detection": "auto", "fatrop": fatrop}
+        return "fatrop", {"structure_detection": "auto", "equality": [True] * n_g, "fatrop": fatrop}
     raise InputError(f"solver={name!r}: expected one of {', '.join(SOLVERS)}")
-
-
-SOLVERS = ("sqp", "ipopt", "fatrop")
-"""Solver names: ``sqp`` (sqpmethod + qrqp, exact Hessian; the fast default), ``ipopt`` (the
-reference), ``fatrop`` (structure-exploiting interior point)."""
 
 
 @lru_cache(maxsize=32)
 def make_solver(cfg: OCPConfig, name: str = "sqp", max_iter: int | None = None) -> ca.Function:
     """The compiled NLP solver for ``cfg``, shared by every controller with the same settings."""
-    plugin, opts = _solver_options(name, max_iter)
-    return ca.nlpsol(f"nmpc_{name}", plugin, build_nlp(cfg), {**_QUIET, **opts})
+    nlp = build_nlp(cfg)
+    plugin, opts = _solver_options(name, max_iter, nlp["g"].numel())
+    return ca.nlpsol(f"nmpc_{name}", plugin, nlp, {**_QUIET, **opts})

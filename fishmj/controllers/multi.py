@@ -1,0 +1,56 @@
+"""Several fish, one controller each: a school's followers acting in one control period.
+
+NMPC controllers with equal settings share one compiled solver (``make_solver`` is cached), so
+a group of n followers costs one compilation and n warm-started solves per period, each fish
+keeping its own warm start. Solving them one after the other measured cheaper here than one
+batched NLP of n decoupled fish (whose KKT system grows n-fold while each fish's own solve
+already converges in 2-3 SQP iterations); ``benchmarks/bench_nmpc.py`` reports the period cost.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from fishmj.controllers import make_controller
+from fishmj.controllers.base import Controller, Role
+from fishmj.errors import InputError
+
+
+class ControllerGroup:
+    """n controllers acting on (n, 6) states and (n, 2) targets."""
+
+    def __init__(self, controllers: Sequence[Controller]):
+        if not controllers:
+            raise InputError("controllers: expected at least one")
+        self.controllers = list(controllers)
+
+    @classmethod
+    def of(cls, name: str, n: int, role: Role = "follower", **kwargs) -> ControllerGroup:
+        """``n`` controllers called ``name`` for ``role``, built with the same ``kwargs``."""
+        if int(n) != n or n < 1:
+            raise InputError(f"n={n}: expected an integer >= 1")
+        return cls([make_controller(name, role, **kwargs) for _ in range(int(n))])
+
+    def __len__(self) -> int:
+        return len(self.controllers)
+
+    def reset(self) -> None:
+        for c in self.controllers:
+            c.reset()
+
+    def act(self, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Actions (n, 2) for every fish's state and target."""
+        states = np.asarray(states, dtype=float)
+        targets = np.asarray(targets, dtype=float)
+        n = len(self.controllers)
+        if states.shape != (n, 6) or targets.shape != (n, 2):
+            raise InputError(
+                f"states {states.shape} and targets {targets.shape}: expected ({n}, 6) and ({n}, 2)"
+            )
+        return np.stack([c.act(s, t) for c, s, t in zip(self.controllers, states, targets)])
+
+    def period_times_s(self) -> np.ndarray:
+        """Solve time of every control period so far: the sum over the group's fish."""
+        return np.sum([[st.solve_time_s for st in c.stats] for c in self.controllers], axis=0)

@@ -1,0 +1,183 @@
+"""NMPC target following (Sec. 3.2): receding-horizon solves of :mod:`nmpc_problem`, warm-started.
+
+Heading reference. The paper stabilises (x, y, phi) at Lambda_f = (x_d, y_d, phi_d) but does not
+say what phi_d is for a point target. Here phi_d is the bearing from the fish to the target at
+the sampling instant, unwrapped to lie within pi of the measured heading, and held over the
+horizon. Held rather than recomputed per stage from the predicted position because the
+per-stage bearing atan2(y_g - y_k, x_g - x_k) is singular where a predicted position reaches the
+target (the solver would chase a reference that flips by pi), while the held bearing keeps the
+problem smooth and, with Q_phi = 0.2 against Q_xy = 50, only steers the early turn. Unwrapping
+near the current heading makes the fish turn the short way round and keeps phi unbounded, as the
+analytic plant integrates it.
+
+At a fixed target the fish, which cannot swim backwards or sideways, ends circling on the spot
+within millimetres of it (no smooth feedback stabilises such a vehicle to a point); the
+fix-point test bounds that distance.
+
+A failed solve never escapes the control loop: after the rescue solver (below) fails too, the
+controller applies the shifted previous solution (or, with none left, zero thrust and zero
+moment), logs it and records ``status = "fallback:<solver status>"``; a rescued step records
+``"rescued:<status>"``.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import casadi as ca
+import numpy as np
+
+from fishmj.controllers.base import Controller, Role
+from fishmj.controllers.nmpc_problem import OCPConfig, make_solver
+from fishmj.dynamics import STATE_DIM
+from fishmj.geometry import wrap_angle
+from fishmj.paper import paper
+from fishmj.params import TABLE1, FishParams
+
+log = logging.getLogger(__name__)
+
+_PAPER = paper()["nmpc"]
+HORIZON = int(_PAPER["horizon_steps"])
+Q = tuple(_PAPER["Q"])
+R = tuple(_PAPER["R"] * 2)  # printed diag{0.005}: the same weight on both inputs
+K = tuple(_PAPER["K"] * 3)  # printed diag{0.5}: on the three error components
+
+
+def heading_reference(state: np.ndarray, target: np.ndarray) -> float:
+    """Bearing from the fish to ``target``, unwrapped to within pi of the fish's heading."""
+    bearing = np.arctan2(target[1] - state[1], target[0] - state[0])
+    return float(state[2] + wrap_angle(bearing - state[2]))
+
+
+class NMPCController(Controller):
+    """Multiple-shooting NMPC with Table 1 weights; ``solver`` is ``sqp`` (default), ``ipopt``
+    or ``fatrop`` (see :data:`fishmj.controllers.nmpc_problem.SOLVERS`); ``max_iter`` caps its
+    iterations.
+
+    When ``solver`` fails, the same problem is solved once more by ``rescue`` (IPOPT by default,
+    None for none) before falling back: the exact-Hessian SQP stalls on indefinite QPs from a
+    cold start with the target behind the fish, and IPOPT's solution then warm-starts the SQP.
+
+    Controllers built with equal settings share one compiled solver and keep their own warm
+    starts, so a school of followers is a list of these.
+    """
+
+    name = "nmpc"
+
+    def __init__(
+        self,
+        role: Role = "follower",
+        params: FishParams = TABLE1,
+        dt: float = 0.1,
+        horizon: int = HORIZON,
+        Q: tuple[float, float, float] = Q,
+        R: tuple[float, float] = R,
+        K: tuple[float, float, float] = K,
+        solver: str = "sqp",
+        max_iter: int | None = None,
+        rescue: str | None = "ipopt",
+        substeps: int = 1,
+    ):
+        super().__init__(role, params, dt)
+        self.config = OCPConfig(
+            params, self.dt, int(horizon), tuple(map(float, Q)), tuple(map(float, R)),
+            tuple(map(float, K)), tuple(self.low.tolist()), tuple(self.high.tolist()),
+            int(substeps),
+        )
+        self.solver_name = solver
+        self.rescue = None if rescue == solver else rescue
+        self._solver = make_solver(self.config, solver, max_iter)
+        self._lbw, self._ubw = self.config.bounds()
+        self._xi, self._ui = self.config.layout()
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        self._w: np.ndarray | None = None  # warm start, already shifted to the next instant
+        self._lam_x = np.zeros(self.config.n_w)
+        self._lam_g = np.zeros(STATE_DIM * (self.config.horizon + 1))
+        self._stale = 0  # steps since the last successful solve
+
+    def predicted(self) -> tuple[np.ndarray, np.ndarray]:
+        """The warm start for the next step: predicted states (T+1, 6) and actions (T, 2)."""
+        if self._w is None:
+            raise RuntimeError("nmpc: no solution yet; call act() first")
+        return self._w[self._xi], self._w[self._ui]
+
+    def summary(self) -> dict[str, float]:
+        """The base summary, with fallbacks and rescues counted apart."""
+        out = super().summary()
+        if self.stats:
+            out["fallbacks"] = sum(st.status.startswith("fallback") for st in self.stats)
+            out["rescues"] = sum(st.status.startswith("rescued") for st in self.stats)
+        return out
+
+    def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
+        w0 = self._initial_guess(state)
+        p = np.concatenate([state, target, [heading_reference(state, target)]])
+        sol, why, self._last_iterations = self._solve(self._solver, w0, p)
+        if sol is None and self.rescue is not None:
+            log.info("nmpc %s solve failed (%s); re-solving with %s", self.solver_name, why,
+                     self.rescue)
+            rescue = make_solver(self.config, self.rescue)
+            sol, why_rescue, iters = self._solve(rescue, w0, p)
+            self._last_iterations += iters
+            if sol is not None:
+                self._last_status = f"rescued:{why}"
+            else:
+                why = f"{why}, {self.rescue} {why_rescue}"
+        if sol is None:
+            self._stale += 1
+            self._last_status = f"fallback:{why}"
+            log.warning("nmpc solve failed (%s); applying the shifted previous plan", why)
+            w = w0
+        else:
+            self._stale = 0
+            w = np.asarray(sol["x"]).ravel()
+            self._lam_x = np.asarray(sol["lam_x"]).ravel()
+            self._lam_g = np.asarray(sol["lam_g"]).ravel()
+        # a plan older than the horizon says nothing: coast with zero thrust and moment
+        action = w[self._ui[0]].copy() if self._stale < self.config.horizon else np.zeros(2)
+        self._w, self._lam_x = self._shift(w), self._shift(self._lam_x)
+        gaps = self._lam_g.reshape(-1, STATE_DIM)
+        self._lam_g = np.vstack([gaps[1:], gaps[-1:]]).ravel()
+        return action
+
+    def _solve(self, solver: ca.Function, w0: np.ndarray, p: np.ndarray
+               ) -> tuple[dict | None, str, int]:
+        """One solve from ``w0``: (the solution, or None if it failed; status; iterations)."""
+        try:
+            sol = solver(x0=w0, p=p, lbx=self._lbw, ubx=self._ubw, lbg=0.0, ubg=0.0,
+                         lam_x0=self._lam_x, lam_g0=self._lam_g)
+        except RuntimeError as exc:  # evaluation errors can raise even with error_on_fail off
+            return None, f"exception {exc}".splitlines()[0], 0
+        stats = solver.stats()
+        iters = int(stats.get("iter_count", 0))
+        if not stats["success"]:
+            return None, str(stats["return_status"]), iters
+        if not np.all(np.isfinite(np.asarray(sol["x"]))):
+            return None, "nonfinite-solution", iters
+        return sol, "ok", iters
+
+    def _initial_guess(self, state: np.ndarray) -> np.ndarray:
+        """The shifted previous solution, its headings moved by whole turns onto the measured
+        one; on the first step, the measured state held with zero actions."""
+        if self._w is None:
+            w = np.zeros(self.config.n_w)
+            w[self._xi] = state
+            return w
+        w = self._w.copy()
+        turns = np.round((state[2] - w[self._xi[0, 2]]) / (2 * np.pi))
+        w[self._xi[:, 2]] += 2 * np.pi * turns
+        return w
+
+    def _shift(self, w: np.ndarray) -> np.ndarray:
+        """Move a plan (or its bound multipliers) one step ahead, repeating the last stage."""
+        xs, us = w[self._xi], w[self._ui]
+        out = np.empty_like(w)
+        out[self._xi] = np.vstack([xs[1:], xs[-1:]])
+        out[self._ui] = np.vstack([us[1:], us[-1:]])
+        return out
+
+
+__all__ = ["HORIZON", "K", "NMPCController", "Q", "R", "heading_reference"]

@@ -1,0 +1,85 @@
+"""The PDDPG controller: a trained actor (a policy ``.npz``) mapping eq (9)'s state to torques.
+
+The default policies are the shipped ones, ``policies/leader_np5.npz`` and
+``policies/follower_np5.npz`` (see ``policies/README.md``). d_max follows eq (8): it is re-taken
+as the distance from the fish to the target whenever the target point changes (Sec. 3.1.1,
+"dynamically updating the target point"), unless the policy or the caller holds it (the
+follower's 6 m, Sec. 4.2.3).
+
+``predict_at_test`` is the test-time use of the predicted state (Sec. 3.1.4): when |r| exceeds
+the policy's yaw-rate threshold, the actor is fed the analytic model's state N_p steps ahead
+from the current state with the previous action held (the action to be chosen is not known
+yet). Default off: on the fix-point and circle checks of ``policies/README.md`` it did not help.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from fishmj.controllers.base import Controller, Role
+from fishmj.features import d_max_from_start
+from fishmj.pddpg.checkpoint import load_policy
+from fishmj.pddpg.observation import observe, predict, to_torques
+
+POLICY_DIR = Path(__file__).resolve().parents[2] / "policies"
+
+
+def default_policy(role: Role) -> Path:
+    """The shipped N_p = 5 policy of ``role``."""
+    return POLICY_DIR / f"{role}_np5.npz"
+
+
+class PDDPGController(Controller):
+    """Acts with the actor of ``policy`` (default: the shipped policy of ``role``)."""
+
+    name = "pddpg"
+
+    def __init__(
+        self,
+        role: Role = "follower",
+        policy: str | Path | None = None,
+        predict_at_test: bool = False,
+        d_max: float | None = None,
+        **kw,
+    ):
+        super().__init__(role=role, **kw)
+        self.policy_path = Path(policy) if policy is not None else default_policy(role)
+        self.layers, self.meta = load_policy(self.policy_path)
+        held = float(self.meta["d_max"])
+        self.fixed_d_max = d_max if d_max is not None else (None if math.isnan(held) else held)
+        self.n_p = int(self.meta["n_p"])
+        self.yaw_threshold = math.radians(float(self.meta["yaw_rate_threshold_deg_s"]))
+        self.predict_at_test = predict_at_test
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        self._target: np.ndarray | None = None
+        self._d_max = 1.0
+        self._last_torques = np.array([0.0, 0.0])
+
+    def network_action(self, obs: np.ndarray) -> np.ndarray:
+        """The actor's tanh output in [-1, 1]^2 for a normalised observation (2,)."""
+        x = obs
+        n = len(self.layers) // 2
+        for i in range(n):
+            x = x @ self.layers[2 * i] + self.layers[2 * i + 1]
+            if i < n - 1:
+                x = np.maximum(x, 0.0)
+        return np.tanh(x)
+
+    def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
+        if self._target is None or not np.array_equal(target, self._target):
+            self._target = target.copy()
+            self._d_max = self.fixed_d_max or d_max_from_start(state[:2], target)
+        seen = state
+        if self.predict_at_test and self.n_p > 0 and abs(state[5]) > self.yaw_threshold:
+            seen = predict(state, self._last_torques, self.n_p)
+        obs = observe(seen, target, self._d_max)
+        torques = to_torques(self.network_action(obs), float(self.meta["thrust_half_range"]),
+                             float(self.meta["moment_limit"]))
+        self._last_torques = np.clip(torques, self.low, self.high)
+        return torques

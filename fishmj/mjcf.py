@@ -1,0 +1,312 @@
+"""The MuJoCo models: a school of N fish (models/fish.xml) in the pool (models/scene.xml).
+
+Two variants of the same fish, built with MjSpec (one fish file attached N times, prefix
+``fish{i}_``; the body itself is renamed ``fish{i}``):
+
+* ``exact``: the twin of eqs (5)-(7). Rigid mass m11, yaw inertia m33 (m11+m22)/m22, the
+  ellipsoid fluid model reduced to its Kirchhoff (added-mass velocity) terms with the virtual
+  masses of :func:`twin_virtual_masses`, linear body-frame dampers as affine-bias ``general``
+  actuators, thrust-moment gear (m11+m22)/m22, integrator RK4. MuJoCo then integrates exactly
+  eqs (2)-(7) (derivation in models/README.md), with no Python inside the integrator.
+* ``mujoco``: the realistic plant. Mass, yaw inertia and MuJoCo's full ellipsoid fluid model
+  (fluid ellipsoid semi-axes, density, viscosity, the five fluidcoef) from
+  models/calibration.json (``fishmj calibrate``), integrator implicitfast. Its added mass acts
+  only through velocity terms, its drag is quadratic plus isotropic viscous, and it has lift:
+  a genuinely different plant whose identified 3-DOF parameters are within 15% of Table 1.
+
+Note: ``geom_fluid`` is set on the compiled model; an XML round-trip (``mj_saveLastXML``)
+recomputes it from the geom shapes and loses the twin's virtual masses.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from fishmj.errors import InputError
+from fishmj.params import TABLE1, FishParams
+
+MODELS_DIR = Path(__file__).resolve().parents[1] / "models"
+FISH_XML = MODELS_DIR / "fish.xml"
+SCENE_XML = MODELS_DIR / "scene.xml"
+CALIBRATION_JSON = MODELS_DIR / "calibration.json"
+
+VARIANTS = ("mujoco", "exact")
+DEPTH = 0.3  # m, swimming plane (fish.xml body z)
+TWIN_TIMESTEP = 0.01  # s, RK4
+PLANT_TIMESTEP = 0.01  # s, implicitfast
+TAIL_MASS = 0.3  # kg, taken from the hull when the tail flaps
+LEADER_RGBA = (0.95, 0.45, 0.10)
+FOLLOWER_RGBA = (
+    (0.15, 0.45, 0.90), (0.10, 0.70, 0.60), (0.55, 0.30, 0.85), (0.30, 0.75, 0.20),
+    (0.90, 0.75, 0.15), (0.90, 0.35, 0.60), (0.20, 0.75, 0.90), (0.60, 0.60, 0.60),
+)
+MARKER_RGBA = ((0.1, 0.85, 0.2, 0.9), (0.95, 0.2, 0.2, 0.9), (0.95, 0.9, 0.1, 0.9))
+
+
+@dataclass(frozen=True)
+class FluidCalibration:
+    """Parameters of the realistic plant fitted by ``fishmj calibrate``: rigid mass (kg) and yaw
+    inertia (kg m^2) of the fish, semi-axes of its fluid ellipsoid (m), water density (kg/m^3),
+    effective viscosity (Pa s) and fluidcoef (blunt, slender, angular, kutta, magnus)."""
+
+    mass: float
+    izz: float
+    fluid_size: tuple[float, float, float]
+    density: float
+    viscosity: float
+    fluidcoef: tuple[float, float, float, float, float]
+
+    @classmethod
+    def load(cls, path: Path = CALIBRATION_JSON) -> FluidCalibration:
+        try:
+            data = json.loads(Path(path).read_text())
+            return cls(**{k: data[k] for k in cls.__dataclass_fields__})
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"{path}: not a fishmj calibration ({exc})") from None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Knobs:
+    """Model-level mismatch knobs (the identity by default).
+
+    mass_scale: all inertias (rigid and added) times this. damping_scale: linear damping times
+    this (twin dampers; the plant's viscosity). drag_scale: quadratic drag (blunt, slender,
+    angular fluidcoef) times this; the twin has none. current: water velocity (vx, vy) in m/s,
+    MuJoCo's ``wind``, so every fluid force sees the relative velocity (``mujoco`` only: the
+    twin's dampers are actuators that see ground velocity). tau_s: first-order lag of both
+    actuators (s, 0 = none; MuJoCo filterexact dynamics). tail_hz, tail_amp: flapping caudal
+    fin (hinged 0.3 kg tail servoed to tail_amp sin(2 pi tail_hz t) rad; 0 Hz = welded): its
+    reaction and drag give a small force ripple. walls: make the pool walls solid.
+    """
+
+    mass_scale: float = 1.0
+    damping_scale: float = 1.0
+    drag_scale: float = 1.0
+    current: tuple[float, float] = (0.0, 0.0)
+    tau_s: float = 0.0
+    tail_hz: float = 0.0
+    tail_amp: float = 0.35
+    walls: bool = False
+
+    def __post_init__(self) -> None:
+        for name, lo, strict in (("mass_scale", 0.0, True), ("damping_scale", 0.0, True),
+                                 ("drag_scale", 0.0, False), ("tau_s", 0.0, False),
+                                 ("tail_hz", 0.0, False)):
+            _check_number(name, getattr(self, name), lo, strict)
+        _check_number("tail_amp", self.tail_amp, 0.0, False, hi=1.0)
+        try:
+            current = tuple(float(c) for c in self.current)
+        except (TypeError, ValueError):
+            current = ()
+        if len(current) != 2 or not all(math.isfinite(c) for c in current):
+            raise InputError(f"current={self.current!r}: expected two finite numbers (vx, vy) in m/s")
+        object.__setattr__(self, "current", current)
+        if not isinstance(self.walls, bool):
+            raise InputError(f"walls={self.walls!r}: expected True or False")
+
+    @classmethod
+    def from_kwargs(cls, **kw) -> Knobs:
+        """Knobs from keyword arguments; an unknown name is an InputError naming it."""
+        for name in kw:
+            if name not in cls.__dataclass_fields__:
+                raise InputError(f"unknown knob {name!r}: expected one of "
+                                 f"{', '.join(cls.__dataclass_fields__)}")
+        return cls(**kw)
+
+
+def _check_number(name: str, value, lo: float, strict: bool, hi: float = math.inf) -> None:
+    try:
+        ok = math.isfinite(float(value)) and (value > lo if strict else value >= lo) and value <= hi
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        rel = ">" if strict else ">="
+        rng = f"<= {hi}" if math.isfinite(hi) else ""
+        raise InputError(f"{name}={value!r}: expected a finite number {rel} {lo} {rng}".rstrip())
+
+
+def twin_virtual_masses(p: FishParams, density: float) -> tuple[float, float]:
+    """Virtual masses (m^3) along body x and y that make MuJoCo's Kirchhoff terms, on a rigid
+    body of mass m11, give exactly the Coriolis/Munk terms of eqs (5)-(7)."""
+    return p.m11 * (p.m11 - p.m22) / p.m22 / density, (p.m22 - p.m11) / density
+
+
+def _fish_spec(i: int, variant: str, params: FishParams, cal: FluidCalibration, k: Knobs):
+    """One fish, ready to attach: colours, inertia, actuators and fluid geom of ``variant``."""
+    spec = mujoco.MjSpec.from_file(str(FISH_XML))
+    body = spec.body("fish")
+    rgb = np.array(LEADER_RGBA if i == 0 else FOLLOWER_RGBA[(i - 1) % len(FOLLOWER_RGBA)])
+    spec.material("skin").rgba = [*rgb, 1.0]
+    spec.material("fin").rgba = [*(0.8 * rgb), 1.0]
+    if variant == "exact":
+        mass, izz = params.m11, params.m33 * (params.m11 + params.m22) / params.m22
+    else:
+        mass, izz = cal.mass * k.mass_scale, cal.izz * k.mass_scale
+        fluid = spec.geom("fluid")
+        fluid.size = list(cal.fluid_size)
+        fluid.fluid_coefs = list(cal.fluidcoef)
+    if k.tail_hz > 0:
+        mass -= TAIL_MASS
+        tail = spec.body("tail")
+        tail.add_joint(name="tail", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1])
+        tail.mass, tail.ipos = TAIL_MASS, [-0.06, 0, 0]
+        tail.inertia = [1e-4, 4e-4, 4e-4]
+        tail.explicitinertial = True
+        servo = spec.add_actuator(name="tail", target="tail", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        servo.set_to_position(kp=10.0, kv=0.2)
+    body.mass, body.inertia = mass, [1.6 * izz / 3.029, 1.6 * izz / 3.029, izz]
+    thrust, moment = spec.actuator("thrust"), spec.actuator("yaw_moment")
+    if k.tau_s > 0:
+        for act in (thrust, moment):
+            act.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
+            act.dynprm[0] = k.tau_s
+    if variant == "exact":
+        ratio = (params.m11 + params.m22) / params.m22
+        moment.gear[5] = ratio
+        for axis, d in ((0, params.d11), (1, params.m11 / params.m22 * params.d22),
+                        (5, params.d33 * ratio)):
+            damper = spec.add_actuator(name=f"damper{axis}", target="center",
+                                       trntype=mujoco.mjtTrn.mjTRN_SITE)
+            damper.gear = [1.0 if j == axis else 0.0 for j in range(6)]
+            damper.gaintype, damper.gainprm[0] = mujoco.mjtGain.mjGAIN_FIXED, 0.0
+            damper.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+            damper.biasprm[:3] = [0.0, 0.0, -d]
+    return spec
+
+
+def build_spec(
+    n_fish: int = 1, variant: str = "mujoco", n_markers: int = 0,
+    calibration: FluidCalibration | None = None, **knobs,
+) -> mujoco.MjSpec:
+    """The scene with ``n_fish`` fish and ``n_markers`` mocap markers, before compiling."""
+    if variant not in VARIANTS:
+        raise InputError(f"variant {variant!r}: expected one of {', '.join(VARIANTS)}")
+    if int(n_fish) != n_fish or n_fish < 1:
+        raise InputError(f"n_fish={n_fish}: expected an integer >= 1")
+    if int(n_markers) != n_markers or n_markers < 0:
+        raise InputError(f"n_markers={n_markers}: expected an integer >= 0")
+    k = Knobs.from_kwargs(**knobs)
+    if variant == "exact" and any(k.current):
+        raise InputError("current: the exact twin has no fluid drag for a current to act through; "
+                         "use variant mujoco")
+    params = TABLE1.scaled(k.mass_scale, k.damping_scale)
+    cal = calibration or (FluidCalibration.load() if variant == "mujoco" else None)
+    spec = mujoco.MjSpec.from_file(str(SCENE_XML))
+    opt = spec.option
+    if variant == "exact":
+        opt.integrator, opt.timestep = mujoco.mjtIntegrator.mjINT_RK4, TWIN_TIMESTEP
+    else:
+        opt.integrator, opt.timestep = mujoco.mjtIntegrator.mjINT_IMPLICITFAST, PLANT_TIMESTEP
+        opt.density, opt.viscosity = cal.density, cal.viscosity * k.damping_scale
+        opt.wind = [*k.current, 0.0]
+    if k.walls:
+        for g in spec.geoms:
+            if g.name.startswith("wall_"):
+                g.contype = g.conaffinity = 1
+    for i in range(int(n_fish)):
+        frame = spec.worldbody.add_frame()
+        spec.attach(_fish_spec(i, variant, params, cal, k), prefix=f"fish{i}_", frame=frame)
+        spec.body(f"fish{i}_fish").name = f"fish{i}"
+    spec.camera("fish0_track").name = "track"
+    for j in range(int(n_markers)):
+        marker = spec.worldbody.add_body(name=f"marker{j}", mocap=True, pos=[4.0, 4.0, DEPTH])
+        marker.add_geom(name=f"marker{j}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.06, 0, 0],
+                        contype=0, conaffinity=0, density=0, group=1,
+                        rgba=list(MARKER_RGBA[j % len(MARKER_RGBA)]))
+    return spec
+
+
+def build_model(
+    n_fish: int = 1, variant: str = "mujoco", n_markers: int = 0,
+    calibration: FluidCalibration | None = None, **knobs,
+) -> mujoco.MjModel:
+    """Compile the pool with ``n_fish`` fish of ``variant`` (``mujoco`` or ``exact``) and
+    ``n_markers`` mocap markers ``marker0..``; ``knobs`` are :class:`Knobs` fields."""
+    spec = build_spec(n_fish, variant, n_markers, calibration, **knobs)
+    model = spec.compile()
+    k = Knobs.from_kwargs(**knobs)
+    fluid_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"fish{i}_fluid")
+                 for i in range(int(n_fish))]
+    if variant == "exact":
+        mx, my = twin_virtual_masses(TABLE1.scaled(k.mass_scale), model.opt.density)
+        model.geom_fluid[fluid_ids] = [1.0, 0, 0, 0, 0, 0, mx, my, 0, 0, 0, 0]
+    else:
+        model.geom_fluid[fluid_ids, 1:4] *= k.drag_scale
+        model.geom_fluid[fluid_ids, 6:12] *= k.mass_scale
+    return model
+
+
+@dataclass(frozen=True)
+class FishIndex:
+    """Addresses of each fish's x, y, yaw joints in qpos/qvel and of its two actuators in ctrl.
+
+    Fish are found by joint names ``fish{i}_x`` (build_model) or, for a lone fish file such
+    as models/fish.xml, ``x``/``y``/``yaw`` with actuators ``thrust``/``yaw_moment``.
+    """
+
+    qpos: np.ndarray  # (n, 3)
+    qvel: np.ndarray  # (n, 3)
+    ctrl: np.ndarray  # (n, 2)
+    tail_ctrl: np.ndarray  # (n,) or empty
+
+    @property
+    def n_fish(self) -> int:
+        return len(self.qpos)
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> FishIndex:
+        def jid(name: str) -> int:
+            return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+
+        def aid(name: str) -> int:
+            return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
+
+        prefixes = []
+        while jid(f"fish{len(prefixes)}_x") >= 0:
+            prefixes.append(f"fish{len(prefixes)}_")
+        if not prefixes and jid("x") >= 0:
+            prefixes = [""]
+        if not prefixes:
+            raise InputError("model: no fish found (expected slide joints fish0_x, fish0_y and "
+                             "hinge fish0_yaw, or x, y, yaw)")
+        joints = np.array([[jid(p + s) for s in ("x", "y", "yaw")] for p in prefixes])
+        acts = np.array([[aid(p + s) for s in ("thrust", "yaw_moment")] for p in prefixes])
+        if (joints < 0).any() or (acts < 0).any():
+            raise InputError("model: every fish needs joints x, y, yaw and actuators thrust, "
+                             "yaw_moment")
+        tails = np.array([aid(p + "tail") for p in prefixes])
+        return cls(model.jnt_qposadr[joints], model.jnt_dofadr[joints], acts,
+                   tails[tails >= 0] if (tails >= 0).all() else np.zeros(0, int))
+
+
+def set_states(model: mujoco.MjModel, data: mujoco.MjData, states: np.ndarray,
+               index: FishIndex | None = None) -> None:
+    """Place the fish at ``states`` (n, 6) = (x, y, phi, u, v, r), body-frame velocities, then
+    ``mj_forward``."""
+    index = index or FishIndex.of(model)
+    states = np.asarray(states, dtype=float).reshape(index.n_fish, 6)
+    phi, u, v = states[:, 2], states[:, 3], states[:, 4]
+    c, s = np.cos(phi), np.sin(phi)
+    data.qpos[index.qpos] = states[:, :3]
+    data.qvel[index.qvel] = np.stack([u * c - v * s, u * s + v * c, states[:, 5]], axis=1)
+    mujoco.mj_forward(model, data)
+
+
+def get_states(model: mujoco.MjModel, data: mujoco.MjData,
+               index: FishIndex | None = None) -> np.ndarray:
+    """(n, 6) states (x, y, phi, u, v, r) of every fish, velocities in the body frame."""
+    index = index or FishIndex.of(model)
+    q, w = data.qpos[index.qpos], data.qvel[index.qvel]
+    c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
+    u = w[:, 0] * c + w[:, 1] * s
+    v = -w[:, 0] * s + w[:, 1] * c
+    return np.column_stack([q, u, v, w[:, 2]])

@@ -1,0 +1,124 @@
+"""Every PDDPG training argument, with the paper's value as the named default.
+
+Values come from ``paper.toml`` ([pddpg], [state], [actions]) so the paper's numbers live in one
+place; what the paper does not print (exploration noise, buffer size, pool size, episode task)
+is a named default here, documented where it is used.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields
+from typing import Literal
+
+from fishmj.errors import InputError
+from fishmj.features import D_MAX_COOPERATIVE
+from fishmj.paper import paper
+
+_P = paper()["pddpg"]
+_A = paper()["actions"]
+
+Role = Literal["leader", "follower"]
+
+
+@dataclass
+class TrainConfig:
+    """Arguments of one (possibly stacked) PDDPG training run.
+
+    ``seeds`` x ``nps`` is the grid of *slots* trained side by side in one process: each slot has
+    its own networks, optimiser state, replay buffer, environment and RNG, and its learning curve
+    is the one a single run with that seed and N_p would produce (weights are stacked into
+    batched matmuls for speed only).
+    """
+
+    role: Role = "leader"
+    seeds: list[int] = field(default_factory=lambda: [0])
+    nps: list[int] = field(default_factory=lambda: [int(_P["np_default"])])
+    plant: str = "analytic"
+    episodes: int = int(_P["episodes"])
+    steps_per_episode: int = int(_P["steps_per_episode"])
+    # Networks and optimisation (Sec. 4).
+    hidden: tuple[int, int] = tuple(_P["hidden"])  # type: ignore[assignment]
+    gamma: float = float(_P["gamma"])
+    lr: float = float(_P["learning_rate"])
+    tau: float = float(_P["tau"])
+    batch_size: int = int(_P["batch_size"])
+    updates_per_step: int = 1  # Algorithm 1: one update after every environment step
+    # Uniform random actions and no updates for the first steps (CleanRL's convention; not
+    # printed): without it the tanh actor saturates at zero thrust before the critic has seen
+    # what thrust does, and noise of 0.1 around a saturated output never finds out.
+    learning_starts: int = 10_000
+    buffer_size: int = 1_000_000  # not printed in the paper
+    exploration_noise: float = 0.1  # Gaussian std on the tanh output; not printed
+    bf16: bool = False  # bf16 matmuls (fp32 master weights) when True
+    # Predictive buffer (Sec. 3.1.4, Algorithm 1).
+    yaw_rate_threshold_deg_s: float = float(_P["yaw_rate_threshold_deg_s"])
+    # Fix-point episodes (the training task; not printed in the paper).
+    pool_size: float = 8.0  # m, square pool [0, pool_size]^2; leaving it ends the episode
+    spawn_low: float = 1.0  # start and target x, y uniform in [spawn_low, spawn_high]
+    spawn_high: float = 7.0
+    min_target_distance: float = 1.0  # m between start and target
+    success_distance: float = 0.3  # m: Done, the episode terminates
+    d_max: float | None = None  # None: eq (8) per episode; a number holds it (6 m, Sec. 4.2.3)
+    # Bookkeeping.
+    checkpoint_every: int = 50  # episodes (per slot)
+
+    def __post_init__(self) -> None:
+        self.hidden = tuple(int(h) for h in self.hidden)  # type: ignore[assignment]
+        self.seeds = [int(s) for s in self.seeds]
+        self.nps = [int(n) for n in self.nps]
+        checks = {
+            "role": self.role in ("leader", "follower"),
+            "seeds": len(self.seeds) > 0,
+            "nps": len(self.nps) > 0 and all(n >= 0 for n in self.nps),
+            "episodes": self.episodes >= 1,
+            "steps_per_episode": self.steps_per_episode >= 1,
+            "gamma": 0.0 <= self.gamma <= 1.0,
+            "lr": math.isfinite(self.lr) and self.lr > 0,
+            "tau": 0.0 < self.tau <= 1.0,
+            "batch_size": self.batch_size >= 1,
+            "updates_per_step": self.updates_per_step >= 0,
+            "learning_starts": self.learning_starts >= 0,
+            "buffer_size": self.buffer_size >= self.batch_size,
+            "exploration_noise": math.isfinite(self.exploration_noise)
+            and self.exploration_noise >= 0,
+            "d_max": self.d_max is None or (math.isfinite(self.d_max) and self.d_max > 0),
+            "checkpoint_every": self.checkpoint_every >= 1,
+            "spawn_high": self.spawn_low < self.spawn_high <= self.pool_size,
+        }
+        for name, ok in checks.items():
+            if not ok:
+                raise InputError(f"{name}={getattr(self, name)!r}: out of range")
+
+    @property
+    def thrust_half_range(self) -> float:
+        """Half the role's thrust range: the network's thrust is in [-h, h] N, the plant gets +h.
+
+        The leader's 0-6 N gives h = 3 (Sec. 3.1.2, the bilateral correction); the follower's
+        0-8 N is handled the same way with h = 4.
+        """
+        lo, hi = _A["leader_thrust"] if self.role == "leader" else _A["follower_thrust"]
+        return 0.5 * (hi - lo)
+
+    @property
+    def moment_limit(self) -> float:
+        """|tau_r| bound in N m (Sec. 3.1.2)."""
+        return float(_A["yaw_moment"][1])
+
+    @property
+    def slots(self) -> list[tuple[int, int]]:
+        """(seed, N_p) of every stacked slot, seeds outermost."""
+        return [(s, n) for s in self.seeds for n in self.nps]
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> TrainConfig:
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in names})
+
+
+def follower_defaults() -> dict:
+    """Overrides for the follower: 0-8 N thrust and d_max held at 6 m (cooperative, Sec. 4.2.3)."""
+    return {"role": "follower", "d_max": D_MAX_COOPERATIVE}

@@ -1,0 +1,130 @@
+"""The fix-point training environment of K slots (one single-fish plant per slot).
+
+An episode (the training task; the paper does not print it): start pose x, y uniform in
+``[spawn_low, spawn_high]`` (1-7 m), yaw uniform in [-pi, pi), at rest; target uniform in the
+same square at least ``min_target_distance`` (1 m) away; ``steps_per_episode`` (300) control
+periods of 0.1 s. Done (success) when d_sg < ``success_distance`` (0.3 m): the episode ends and
+the transition is terminal. Leaving the ``pool_size`` (8 m) square pool also ends the episode,
+but as a *truncation* (the critic bootstraps through it), so that with eq (10)'s all-negative
+rewards escaping the pool can never look better than reaching the target; so does the step limit.
+
+The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`FixPointEnv.step`: after
+acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
+taken symmetric) and N_p > 0, the stored next state is the analytic prediction N_p steps from the
+plant's full state s_t (the one a_t was chosen in) with a_t held, normalised with the episode's
+d_max. Its reward is eq (10) on that predicted state with phi~' = phi~(s_t), the same convention as
+an ordinary transition (reward of s' against the state the transition starts from). The terminal
+flag is the real outcome of the plant's step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+
+from fishmj.features import d_max_from_start, reward
+from fishmj.pddpg.config import TrainConfig
+from fishmj.pddpg.observation import observe, predict, to_torques
+from fishmj.plants import make_plant
+
+
+def draw_episode(cfg: TrainConfig, gen: torch.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """A fix-point episode: start state (6,) at rest and target (2,), drawn from ``gen``."""
+
+    def uniform(n: int, low: float, high: float) -> np.ndarray:
+        return low + (high - low) * torch.rand(n, generator=gen, dtype=torch.float64).numpy()
+
+    start = uniform(2, cfg.spawn_low, cfg.spawn_high)
+    yaw = uniform(1, -math.pi, math.pi)[0]
+    target = uniform(2, cfg.spawn_low, cfg.spawn_high)
+    while np.hypot(*(target - start)) < cfg.min_target_distance:
+        target = uniform(2, cfg.spawn_low, cfg.spawn_high)
+    return np.array([start[0], start[1], yaw, 0.0, 0.0, 0.0]), target
+
+
+class FixPointEnv:
+    """K independent fix-point episodes stepped in lockstep; slot k draws only from ``gens[k]``."""
+
+    def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):
+        self.cfg = cfg
+        self.gens = generators
+        self.nps = [n for _, n in cfg.slots]
+        self.k = len(self.nps)
+        self.plants = [make_plant(cfg.plant, n_fish=1) for _ in range(self.k)]
+        self.targets = np.zeros((self.k, 2))
+        self.d_max = np.ones(self.k)
+        self.t = np.zeros(self.k, dtype=np.int64)
+        self.yaw_threshold = math.radians(cfg.yaw_rate_threshold_deg_s)
+        for k in range(self.k):
+            self.reset_slot(k)
+
+    def reset_slot(self, k: int) -> None:
+        """Start a new episode in slot k (see :func:`draw_episode`)."""
+        start, target = draw_episode(self.cfg, self.gens[k])
+        self.plants[k].reset(start)
+        self.targets[k] = target
+        c = self.cfg
+        self.d_max[k] = c.d_max if c.d_max is not None else d_max_from_start(start[:2], target)
+        self.t[k] = 0
+
+    def states(self) -> np.ndarray:
+        """Observed full states (K, 6)."""
+        return np.concatenate([p.observe() for p in self.plants])
+
+    def obs(self) -> np.ndarray:
+        """Normalised observations (K, 2)."""
+        return observe(self.states(), self.targets, self.d_max)
+
+    def step(self, net_action: np.ndarray) -> dict[str, np.ndarray]:
+        """Act ``net_action`` (K, 2) in [-1, 1]; return the transitions to store and how each
+        slot's episode went. Slots whose episode ended are reset (their next ``obs`` is new)."""
+        c = self.cfg
+        s_t = self.states()
+        obs = observe(s_t, self.targets, self.d_max)
+        torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
+        for plant, tau in zip(self.plants, torques):
+            plant.step(tau[None])
+        s_next = self.states()
+        self.t += 1
+        d_sg = np.hypot(*(self.targets - s_next[:, :2]).T)
+        success = d_sg < c.success_distance
+        outside = np.any((s_next[:, :2] < 0.0) | (s_next[:, :2] > c.pool_size), axis=1)
+        ended = success | outside | (self.t >= c.steps_per_episode)
+        predicted = (np.abs(s_next[:, 5]) > self.yaw_threshold) & (np.array(self.nps) > 0)
+        stored = s_next.copy()
+        for k in np.flatnonzero(predicted):
+            stored[k] = predict(s_t[k], torques[k], self.nps[k])
+        real_next_obs = observe(s_next, self.targets, self.d_max)
+        next_obs = observe(stored, self.targets, self.d_max)
+        out = {
+            "obs": obs,
+            "act": np.asarray(net_action, float),
+            "next_obs": next_obs,
+            "reward": reward(next_obs, obs[:, 1]),
+            "terminal": success.astype(float),
+            "real_reward": reward(real_next_obs, obs[:, 1]),
+            "success": success,
+            "ended": ended,
+            "predicted": predicted,
+            "predicted_state": stored,
+        }
+        for k in np.flatnonzero(ended):
+            self.reset_slot(k)
+        return out
+
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        return {
+            "env.states": torch.from_numpy(np.concatenate([p.state for p in self.plants])),
+            "env.targets": torch.from_numpy(self.targets.copy()),
+            "env.d_max": torch.from_numpy(self.d_max.copy()),
+            "env.t": torch.from_numpy(self.t.copy()),
+        }
+
+    def load_state_dict(self, sd: dict[str, torch.Tensor]) -> None:
+        for p, s in zip(self.plants, sd["env.states"].numpy()):
+            p.reset(s)
+        self.targets = sd["env.targets"].numpy().copy()
+        self.d_max = sd["env.d_max"].numpy().copy()
+        self.t = sd["env.t"].numpy().copy()

@@ -1,0 +1,119 @@
+"""MuJoCo plants: the calibrated fish (``mujoco``) and the exact twin (``mujoco-exact``).
+
+One control period is ``substeps`` MuJoCo steps with the actions held (ZOH), run by a single
+``mj_step(..., nstep)`` call unless the tail flaps (then the tail servo target is set before
+each step). Actuator delay and sensor noise live here, the model-level knobs in
+:class:`fishmj.mjcf.Knobs`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from fishmj.dynamics import CONTROL_PERIOD, STATE_DIM
+from fishmj.errors import InputError
+from fishmj.mjcf import FishIndex, build_model, get_states, set_states
+from fishmj.plants.base import Plant
+
+
+class MujocoPlant(Plant):
+    """N fish in the MuJoCo pool.
+
+    exact: the twin of eqs (2)-(7) instead of the calibrated plant. dt: control period (s), a
+    multiple of the model's timestep (which is set to dt / substeps). seed: sensor-noise RNG.
+    delay_steps: control periods an action waits before it acts (the plant starts with zero
+    actions queued). noise_std: std of Gaussian noise added by ``observe()``, a scalar or one
+    per state component (x, y, phi, u, v, r). model: a prebuilt model (e.g. from a user MJCF
+    file, see :meth:`from_xml`) instead of building one. Other keywords are model knobs
+    (:class:`fishmj.mjcf.Knobs`: mass_scale, damping_scale, drag_scale, current, tau_s,
+    tail_hz, tail_amp, walls).
+    """
+
+    def __init__(
+        self,
+        n_fish: int = 1,
+        exact: bool = False,
+        dt: float = CONTROL_PERIOD,
+        seed: int | None = None,
+        delay_steps: int = 0,
+        noise_std: float | tuple[float, ...] = 0.0,
+        model: mujoco.MjModel | None = None,
+        **knobs,
+    ):
+        super().__init__(n_fish, dt)
+        self.name = "mujoco-exact" if exact else "mujoco"
+        if int(delay_steps) != delay_steps or delay_steps < 0:
+            raise InputError(f"delay_steps={delay_steps!r}: expected an integer >= 0")
+        self.delay_steps = int(delay_steps)
+        noise = np.broadcast_to(np.asarray(noise_std, dtype=float), (STATE_DIM,)).copy() \
+            if np.size(noise_std) in (1, STATE_DIM) else None
+        if noise is None or not np.all(np.isfinite(noise)) or (noise < 0).any():
+            raise InputError(f"noise_std={noise_std!r}: expected one or 6 finite values >= 0")
+        self.noise_std = noise
+        self._rng = np.random.default_rng(seed)
+        if model is None:
+            model = build_model(self.n_fish, "exact" if exact else "mujoco", **knobs)
+        elif knobs:
+            raise InputError(f"{next(iter(knobs))}: model knobs need a built model, not model=")
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.index = FishIndex.of(model)
+        if self.index.n_fish != self.n_fish:
+            raise InputError(f"n_fish={n_fish}: the model holds {self.index.n_fish} fish")
+        self.substeps = max(1, round(self.dt / model.opt.timestep))
+        model.opt.timestep = self.dt / self.substeps
+        self._tail = knobs.get("tail_hz", 0.0), knobs.get("tail_amp", 0.35)
+        self._queue: deque[np.ndarray] = deque()
+        self.reset()
+
+    @classmethod
+    def from_xml(cls, path: str, dt: float = CONTROL_PERIOD, **kw) -> MujocoPlant:
+        """A plant around a user MJCF file whose fish follow fishmj.mjcf's naming."""
+        file = Path(path)
+        if not file.is_file():
+            raise InputError(f"{path}: no such file")
+        try:
+            model = mujoco.MjModel.from_xml_path(str(file))
+        except ValueError as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "invalid"
+            raise InputError(f"{path}: not a valid MJCF model ({first})") from None
+        try:
+            n = FishIndex.of(model).n_fish
+        except InputError as exc:
+            raise InputError(f"{path}: {str(exc).removeprefix('model: ')}") from None
+        return cls(n_fish=n, dt=dt, model=model, **kw)
+
+    @property
+    def state(self) -> np.ndarray:
+        return get_states(self.model, self.data, self.index)
+
+    def observe(self) -> np.ndarray:
+        state = self.state
+        if self.noise_std.any():
+            state += self._rng.normal(size=state.shape) * self.noise_std
+        return state
+
+    def warnings(self) -> int:
+        """Total MuJoCo warnings raised since the last reset."""
+        return int(sum(w.number for w in self.data.warning))
+
+    def _reset(self, states: np.ndarray) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        set_states(self.model, self.data, states, self.index)
+        self._queue = deque(np.zeros((self.delay_steps, self.n_fish, 2)))
+
+    def _step(self, actions: np.ndarray) -> None:
+        self._queue.append(actions)
+        self.data.ctrl[self.index.ctrl] = self._queue.popleft()
+        hz, amp = self._tail
+        if hz <= 0:
+            mujoco.mj_step(self.model, self.data, self.substeps)
+            return
+        for _ in range(self.substeps):
+            self.data.ctrl[self.index.tail_ctrl] = amp * math.sin(2 * math.pi * hz * self.data.time)
+            mujoco.mj_step(self.model, self.data)

@@ -1,0 +1,221 @@
+"""Machinery shared by every fishmj task: action mapping, targets, observations, reward.
+
+Conventions (documented choices):
+* Actions are normalised to [-1, 1] per controlled fish and mapped linearly onto the role's
+  physical range: leader thrust 0-6 N, follower 0-8 N, yaw moment +-6 N m (Sec. 3.1.2).
+* Observations per controlled fish: ``state`` (x, y, phi, u, v, r) as its sensors report it,
+  ``target`` (x_g, y_g), ``error`` (d_sg, phi_sg), ``normalised`` (eq 9 with the task's d_max)
+  and ``reward_terms`` (eq 10's r1, r2, r3) for PDDPG.
+* ``get_reward`` is suite-style in [0, 1]: a Gaussian tolerance on d_sg (1 inside the success
+  distance, 0.1 at ``reward_margin`` beyond it) weighted by heading alignment (3 + cos phi_sg)/4,
+  averaged over controlled fish.
+* Episodes end (discount 0) when a fish leaves the pool; tasks add their own success end.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+
+import numpy as np
+from dm_control.suite import base
+from dm_control.utils import rewards
+from dm_env import specs
+
+from fishmj.controllers.base import Role, action_bounds
+from fishmj.errors import InputError
+from fishmj.features import normalised_state, reward_terms
+from fishmj.geometry import target_error
+from fishmj.suite.physics import FishPhysics
+
+POOL_SIZE = 8.0  # m: the paper's coordinates run 0-8 m (Sec. 4.2)
+
+
+def check_positive(name: str, value: float) -> float:
+    """``value`` as a float, or InputError naming ``name`` unless finite and > 0."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}={value!r}: expected a number > 0") from None
+    if not math.isfinite(value) or value <= 0:
+        raise InputError(f"{name}={value}: expected a finite number > 0")
+    return value
+
+
+def check_points(name: str, points, pool: float = POOL_SIZE) -> np.ndarray:
+    """``points`` as a (k, 2) array of finite points inside the pool, k >= 1."""
+    arr = np.asarray(points, dtype=float)
+    if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] != 2:
+        raise InputError(f"{name}: expected a non-empty list of (x, y) points, got {points!r}")
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > pool):
+        raise InputError(f"{name}: expected finite points inside the pool [0, {pool}] m")
+    return arr
+
+
+class WaypointTracker:
+    """A sequence of target points; the current one advances while the fish is within
+    ``switch_distance`` of it (so after a step the target is the first point farther away)."""
+
+    def __init__(self, points: np.ndarray, switch_distance: float):
+        self.points = check_points("waypoints", points)
+        self.switch_distance = check_positive("switch_distance", switch_distance)
+        self.index = 0
+
+    def reset(self) -> None:
+        self.index = 0
+
+    @property
+    def target(self) -> np.ndarray:
+        return self.points[min(self.index, len(self.points) - 1)].copy()
+
+    @property
+    def done(self) -> bool:
+        return self.index >= len(self.points)
+
+    def update(self, xy: np.ndarray) -> None:
+        while not self.done and np.hypot(*(self.points[self.index] - xy)) < self.switch_distance:
+            self.index += 1
+
+
+class TargetTask(base.Task):
+    """Fish (indices ``controlled``) steering to per-fish target points.
+
+    Subclasses implement ``_start_states``, ``_targets`` and ``_update_targets`` and may add
+    scripted actions for fish the agent does not control (``_scripted_actions``).
+    """
+
+    def __init__(
+        self,
+        roles: list[Role],
+        controlled: list[int],
+        success_distance: float = 0.3,
+        reward_margin: float = 2.0,
+        random=None,
+    ):
+        super().__init__(random=random)
+        self.roles = list(roles)
+        self.controlled = list(controlled)
+        self.success_distance = check_positive("success_distance", success_distance)
+        self.reward_margin = check_positive("reward_margin", reward_margin)
+        bounds = [action_bounds(r) for r in self.roles]
+        self._low = np.array([b[0] for b in bounds])
+        self._high = np.array([b[1] for b in bounds])
+        self._d_max = np.ones(len(self.controlled))
+        self._prev_phi_norm = np.zeros(len(self.controlled))
+
+    # ----- subclass hooks -------------------------------------------------------------
+    def _start_states(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _targets(self, physics: FishPhysics) -> np.ndarray:
+        """Current target (n_controlled, 2)."""
+        raise NotImplementedError
+
+    def _update_targets(self, physics: FishPhysics) -> None:
+        """Advance targets after a step (waypoint switching)."""
+
+    def _scripted_actions(self, physics: FishPhysics) -> dict[int, np.ndarray]:
+        """Physical actions of fish the agent does not control, by fish index."""
+        return {}
+
+    def _mission_over(self, physics: FishPhysics) -> bool:
+        return False
+
+    def _d_max_at_start(self, physics: FishPhysics) -> np.ndarray:
+        """d_max for eq 9 at the episode start; eq 8 (start-to-target distance) by default."""
+        d, _ = self.errors(physics)
+        return np.maximum(d, 1e-3)
+
+    # ----- dm_control Task ------------------------------------------------------------
+    @property
+    def n_controlled(self) -> int:
+        return len(self.controlled)
+
+    def _shape(self, *dims: int) -> tuple[int, ...]:
+        return dims if self.n_controlled == 1 else (self.n_controlled, *dims)
+
+    def action_spec(self, physics: FishPhysics) -> specs.BoundedArray:
+        shape = self._shape(2)
+        return specs.BoundedArray(
+            shape, np.float64, -np.ones(shape), np.ones(shape), name="tau_u,tau_r (normalised)"
+        )
+
+    def initialize_episode(self, physics: FishPhysics) -> None:
+        physics.reset_fish(self._start_states())
+        self._update_targets(physics)
+        self._d_max = self._d_max_at_start(physics)
+        self._prev_phi_norm = self.normalised(physics)[:, 1]
+        self._show_targets(physics)
+        super().initialize_episode(physics)
+
+    def physical_action(self, action: np.ndarray) -> np.ndarray:
+        """Map normalised actions (n_controlled, 2) in [-1, 1] to N and N m."""
+        a = np.asarray(action, dtype=float).reshape(self.n_controlled, 2)
+        if not np.all(np.isfinite(a)):
+            raise InputError(f"action {a.tolist()}: contains NaN or infinite values")
+        a = np.clip(a, -1.0, 1.0)
+        return self._low + (a + 1.0) * 0.5 * (self._high - self._low)
+
+    def before_step(self, action, physics: FishPhysics) -> None:
+        self._prev_phi_norm = self.normalised(physics)[:, 1]
+        full = np.zeros((physics.n_fish, 2))
+        full[self.controlled] = self.physical_action(action)
+        for i, a in self._scripted_actions(physics).items():
+            full[i] = a
+        physics.set_action(full)
+
+    def after_step(self, physics: FishPhysics) -> None:
+        self._update_targets(physics)
+        self._show_targets(physics)
+        super().after_step(physics)
+
+    def _show_targets(self, physics: FishPhysics) -> None:
+        physics.set_markers(self.marker_points(physics))
+
+    def marker_points(self, physics: FishPhysics) -> np.ndarray:
+        return self._targets(physics)
+
+    # ----- quantities -----------------------------------------------------------------
+    def targets(self, physics: FishPhysics) -> np.ndarray:
+        """Current target of each controlled fish, (n_controlled, 2)."""
+        return self._targets(physics)
+
+    def errors(self, physics: FishPhysics) -> tuple[np.ndarray, np.ndarray]:
+        """(d_sg, phi_sg) of each controlled fish from its true state."""
+        return target_error(physics.fish_states()[self.controlled], self._targets(physics))
+
+    def normalised(self, physics: FishPhysics) -> np.ndarray:
+        """Eq 9 state of each controlled fish from its observed state, (n_controlled, 2)."""
+        obs = physics.observed_states()[self.controlled]
+        d, phi = target_error(obs, self._targets(physics))
+        return normalised_state(d, phi, self._d_max)
+
+    def get_observation(self, physics: FishPhysics) -> collections.OrderedDict:
+        states = physics.observed_states()[self.controlled]
+        targets = self._targets(physics)
+        d, phi = target_error(states, targets)
+        norm = normalised_state(d, phi, self._d_max)
+        terms = reward_terms(norm, self._prev_phi_norm)
+        obs = collections.OrderedDict()
+        obs["state"] = states.reshape(self._shape(6))
+        obs["target"] = targets.reshape(self._shape(2))
+        obs["error"] = np.stack([d, phi], axis=-1).reshape(self._shape(2))
+        obs["normalised"] = norm.reshape(self._shape(2))
+        obs["reward_terms"] = terms.reshape(self._shape(3))
+        return obs
+
+    def get_reward(self, physics: FishPhysics) -> float:
+        d, phi = self.errors(physics)
+        closeness = rewards.tolerance(
+            d, bounds=(0.0, self.success_distance), margin=self.reward_margin, sigmoid="gaussian"
+        )
+        return float(np.mean(closeness * (3.0 + np.cos(phi)) / 4.0))
+
+    def outside_pool(self, physics: FishPhysics) -> bool:
+        xy = physics.fish_states()[:, :2]
+        return bool(np.any(xy < 0.0) or np.any(xy > POOL_SIZE))
+
+    def get_termination(self, physics: FishPhysics) -> float | None:
+        if self.outside_pool(physics) or self._mission_over(physics):
+            return 0.0
+        return None

@@ -1,0 +1,183 @@
+"""Domain ``school``: a leader on waypoints and followers holding eq (1) offsets.
+
+Fish 0 is the leader (thrust 0-6 N), fish 1..n the followers (0-8 N). The leader's target is
+its current waypoint (switch at the layout's ``switch_distance``); follower i's target is eq (1)
+evaluated at the leader's true pose, in the rigid-offset form by default (``eq1_form``).
+d_max is held at 6 m for every fish (Sec. 4.2.3). Followers start on their eq (1) points of
+the leader's start pose; everyone gets a start jitter (``start_jitter`` = 0.1 m, 5 deg). The
+mission ends when the leader has reached its last waypoint.
+
+Tasks: ``square`` (Sec. 4.2.3; the agent drives every fish), ``triangle``, ``zigzag`` (other
+layouts from ``tasks/``), and ``follow`` (the leader is driven by ``leader_controller``, the
+agent drives one follower: the task used to train or test a follower alone).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from dm_control.rl import control
+from dm_control.utils import containers
+
+from fishmj.controllers import Controller, make_controller
+from fishmj.errors import InputError
+from fishmj.features import D_MAX_COOPERATIVE
+from fishmj.geometry import Eq1Form, follower_targets
+from fishmj.suite.common import TargetTask, WaypointTracker, check_positive
+from fishmj.suite.layouts import Layout, layout_from_dict, load_layout
+from fishmj.suite.physics import FishPhysics
+
+SUITE = containers.TaggedTasks()
+CONTROL_PERIOD = 0.1
+
+
+class School(TargetTask):
+    """Leader-follower mission on a waypoint layout."""
+
+    def __init__(
+        self,
+        layout: str | dict | Layout = "square",
+        n_followers: int | None = None,
+        eq1_form: Eq1Form = "rigid",
+        start_jitter: tuple[float, float] = (0.1, np.deg2rad(5.0)),
+        d_max: float = D_MAX_COOPERATIVE,
+        leader_controller: Controller | str | None = None,
+        random=None,
+    ):
+        if isinstance(layout, str):
+            layout = load_layout(layout)
+        elif isinstance(layout, dict):
+            layout = layout_from_dict(layout)
+        self.layout = layout
+        available = len(self.layout.d_f)
+        n = available if n_followers is None else n_followers
+        if int(n) != n or not 0 <= n <= available:
+            raise InputError(f"n_followers={n_followers}: expected an integer in [0, {available}]")
+        self.n_followers = int(n)
+        if eq1_form not in ("rigid", "printed"):
+            raise InputError(f"eq1_form={eq1_form!r}: expected 'rigid' or 'printed'")
+        self.eq1_form = eq1_form
+        if isinstance(leader_controller, str):
+            leader_controller = make_controller(leader_controller, role="leader")
+        self.leader_controller = leader_controller
+        roles = ["leader"] + ["follower"] * self.n_followers
+        if leader_controller is None:
+            controlled = list(range(1 + self.n_followers))
+        else:
+            if self.n_followers < 1:
+                raise InputError("n_followers: the follow task needs at least one follower")
+            roles, controlled = roles[1:], list(range(1, 1 + self.n_followers))
+        super().__init__(
+            roles, controlled, success_distance=self.layout.switch_distance, random=random
+        )
+        self.tracker = WaypointTracker(self.layout.waypoints, self.layout.switch_distance)
+        self.start_jitter = tuple(float(j) for j in start_jitter)
+        self.d_max = check_positive("d_max", d_max)
+
+    @property
+    def n_fish(self) -> int:
+        return 1 + self.n_followers
+
+    def all_targets(self, physics: FishPhysics) -> np.ndarray:
+        """Targets of every fish (n_fish, 2): the leader's waypoint, then eq (1) points."""
+        leader = physics.fish_states()[0]
+        follow = follower_targets(
+            leader,
+            self.layout.d_f[: self.n_followers],
+            self.layout.phi_f[: self.n_followers],
+            form=self.eq1_form,
+        )
+        return np.vstack([self.tracker.target[None], follow])
+
+    def _start_states(self) -> np.ndarray:
+        self.tracker.reset()
+        if self.leader_controller is not None:
+            self.leader_controller.reset()
+        jp, ja = self.start_jitter
+        rnd = self.random
+        lead = self.layout.leader_start
+        starts = [lead]
+        offsets = follower_targets(
+            lead,
+            self.layout.d_f[: self.n_followers],
+            self.layout.phi_f[: self.n_followers],
+            form=self.eq1_form,
+        )
+        starts += [np.array([x, y, lead[2]]) for x, y in offsets]
+        poses = np.array(starts) + np.column_stack(
+            [rnd.uniform(-jp, jp, (self.n_fish, 2)), rnd.uniform(-ja, ja, self.n_fish)]
+        )
+        return np.hstack([poses, np.zeros((self.n_fish, 3))])
+
+    def _targets(self, physics: FishPhysics) -> np.ndarray:
+        return self.all_targets(physics)[self.controlled]
+
+    def marker_points(self, physics: FishPhysics) -> np.ndarray:
+        return self.all_targets(physics)
+
+    def _update_targets(self, physics: FishPhysics) -> None:
+        self.tracker.update(physics.fish_states()[0, :2])
+
+    def _d_max_at_start(self, physics: FishPhysics) -> np.ndarray:
+        return np.full(self.n_controlled, self.d_max)
+
+    def _scripted_actions(self, physics: FishPhysics) -> dict[int, np.ndarray]:
+        if self.leader_controller is None:
+            return {}
+        return {0: self.leader_controller.act(physics.observed_states()[0], self.tracker.target)}
+
+    def _mission_over(self, physics: FishPhysics) -> bool:
+        return self.tracker.done
+
+
+def _environment(task: School, time_limit, plant, plant_kwargs, environment_kwargs):
+    physics = FishPhysics.for_plant(
+        plant, n_fish=task.n_fish, n_markers=task.n_fish, plant_kwargs=plant_kwargs
+    )
+    return control.Environment(
+        physics,
+        task,
+        time_limit=time_limit,
+        control_timestep=CONTROL_PERIOD,
+        **(environment_kwargs or {}),
+    )
+
+
+def _school_factory(layout: str, doc: str):
+    def factory(
+        time_limit=60.0,
+        random=None,
+        plant="analytic",
+        plant_kwargs=None,
+        environment_kwargs=None,
+        **task_kwargs,
+    ):
+        task = School(layout=task_kwargs.pop("layout", layout), random=random, **task_kwargs)
+        return _environment(task, time_limit, plant, plant_kwargs, environment_kwargs)
+
+    factory.__name__ = layout
+    factory.__doc__ = doc
+    return factory
+
+
+square = SUITE.add("benchmarking", "paper")(
+    _school_factory("square", "Sec. 4.2.3: the leader on the square (6,2),(6,6),(2,6),(2,2).")
+)
+triangle = SUITE.add()(_school_factory("triangle", "A triangle patrol (120 deg turns)."))
+zigzag = SUITE.add()(_school_factory("zigzag", "A lawn-mower sweep with two U-turns."))
+
+
+@SUITE.add("benchmarking")
+def follow(
+    time_limit=60.0,
+    random=None,
+    plant="analytic",
+    plant_kwargs=None,
+    environment_kwargs=None,
+    leader_controller="los",
+    **task_kwargs,
+):
+    """The leader is driven by ``leader_controller`` on the square; the agent drives one
+    follower (``n_followers`` = 1 by default)."""
+    kwargs = dict(n_followers=1) | task_kwargs
+    task = School(random=random, leader_controller=leader_controller, **kwargs)
+    return _environment(task, time_limit, plant, plant_kwargs, environment_kwargs)

@@ -1,0 +1,95 @@
+"""PDDPG observation, reward and the predictive buffer rule, against hand computations."""
+
+import math
+
+import numpy as np
+import torch
+
+from fishmj.dynamics import rk4_step
+from fishmj.pddpg.config import TrainConfig
+from fishmj.pddpg.env import FixPointEnv
+from fishmj.pddpg.observation import observe, to_torques
+
+
+def test_normalisation_and_reward_by_hand():
+    # Fish at (1, 1) facing +x, target (4, 5): d = 5, bearing atan2(4, 3).
+    state = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    obs = observe(state, np.array([4.0, 5.0]), d_max=10.0)
+    assert np.allclose(obs, [10 * 5 / 10, 20 * math.atan2(4, 3) / (2 * math.pi)])
+    env = FixPointEnv(TrainConfig(nps=[0]), [torch.Generator().manual_seed(0)])
+    env.plants[0].reset(state)
+    env.targets[0], env.d_max[0] = [4.0, 5.0], 10.0
+    tr = env.step(np.array([[0.5, -0.25]]))
+    s1 = rk4_step(state, np.array([3 * 1.5, 6 * -0.25]))
+    d1 = math.hypot(4 - s1[0], 5 - s1[1])
+    phi1 = math.atan2(5 - s1[1], 4 - s1[0]) - s1[2]
+    dn, pn = 10 * d1 / 10, 20 * phi1 / (2 * math.pi)
+    expected = -0.4 * abs(dn) - 0.4 * abs(pn) - 0.2 * abs(pn - obs[1])
+    assert np.allclose(tr["next_obs"][0], [dn, pn])
+    assert math.isclose(tr["reward"][0], expected, rel_tol=1e-12)
+
+
+def test_bilateral_thrust_correction():
+    assert np.allclose(to_torques(np.array([-1.0, -1.0]), 3.0, 6.0), [0.0, -6.0])
+    assert np.allclose(to_torques(np.array([1.0, 1.0]), 3.0, 6.0), [6.0, 6.0])
+    assert TrainConfig(role="follower").thrust_half_range == 4.0
+    assert TrainConfig().thrust_half_range == 3.0
+
+
+def _env_at(r0: float, n_p: int) -> tuple[FixPointEnv, np.ndarray]:
+    env = FixPointEnv(TrainConfig(nps=[n_p]), [torch.Generator().manual_seed(1)])
+    state = np.array([2.0, 3.0, 0.3, 0.2, 0.01, r0])
+    env.plants[0].reset(state)
+    env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
+    return env, state
+
+
+def test_predictive_buffer_stores_np_step_prediction_above_threshold():
+    a = np.array([[0.2, 0.9]])
+    torques = to_torques(a[0], 3.0, 6.0)
+    fast = math.radians(40.0)  # stays above 20 deg/s after one step under +5.4 N m
+    env, s_t = _env_at(fast, n_p=5)
+    tr = env.step(a)
+    pred = s_t
+    for _ in range(5):
+        pred = rk4_step(pred, torques)
+    assert tr["predicted"][0]
+    obs_pred = observe(pred, np.array([6.0, 6.0]), 5.0)
+    assert np.array_equal(tr["next_obs"][0], obs_pred)
+    obs_t = observe(s_t, np.array([6.0, 6.0]), 5.0)
+    assert math.isclose(tr["reward"][0], -0.4 * abs(obs_pred[0]) - 0.4 * abs(obs_pred[1])
+                        - 0.2 * abs(obs_pred[1] - obs_t[1]))
+    # The real step differs from the prediction, and is what the real reward uses.
+    real = observe(rk4_step(s_t, torques), np.array([6.0, 6.0]), 5.0)
+    assert not np.allclose(real, obs_pred)
+
+
+def test_no_prediction_below_threshold_or_with_np_zero():
+    a = np.array([[0.2, 0.0]])
+    torques = to_torques(a[0], 3.0, 6.0)
+    slow_env, s_t = _env_at(math.radians(5.0), n_p=5)
+    tr = slow_env.step(a)
+    real = observe(rk4_step(s_t, torques), np.array([6.0, 6.0]), 5.0)
+    assert not tr["predicted"][0] and np.array_equal(tr["next_obs"][0], real)
+    env0, s_t = _env_at(math.radians(40.0), n_p=0)
+    tr0 = env0.step(np.array([[0.2, 0.9]]))
+    assert not tr0["predicted"][0]
+    real = observe(rk4_step(s_t, to_torques(np.array([0.2, 0.9]), 3.0, 6.0)),
+                   np.array([6.0, 6.0]), 5.0)
+    assert np.array_equal(tr0["next_obs"][0], real)
+
+
+def test_negative_yaw_rate_crosses_threshold_too():
+    env, _ = _env_at(-math.radians(40.0), n_p=3)
+    assert env.step(np.array([[0.0, -0.9]]))["predicted"][0]
+
+
+def test_success_is_terminal_and_leaving_the_pool_is_not():
+    env, _ = _env_at(0.0, n_p=5)
+    env.plants[0].reset(np.array([5.9, 6.0, 0.0, 0.3, 0.0, 0.0]))
+    tr = env.step(np.array([[0.0, 0.0]]))
+    assert tr["success"][0] and tr["ended"][0] and tr["terminal"][0] == 1.0
+    env.plants[0].reset(np.array([7.99, 4.0, 0.0, 0.35, 0.0, 0.0]))
+    env.targets[0] = [2.0, 2.0]
+    tr = env.step(np.array([[1.0, 0.0]]))
+    assert tr["ended"][0] and not tr["success"][0] and tr["terminal"][0] == 0.0

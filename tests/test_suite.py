@@ -1,0 +1,167 @@
+"""Every registered task, dm_control suite_test style, on every plant."""
+
+import numpy as np
+import pytest
+from absl.testing import absltest
+from dm_env import test_utils
+
+from fishmj import suite
+from fishmj.errors import InputError
+
+TASKS = suite.ALL_TASKS
+PLANTS = ("analytic", "mujoco-exact", "mujoco")
+
+
+def _load(domain, task, seed=0, plant="analytic", **kw):
+    return suite.load(domain, task, task_kwargs=dict(random=seed, plant=plant, **kw))
+
+
+def _rollout(env, steps, seed=0):
+    rng = np.random.default_rng(seed)
+    spec = env.action_spec()
+    ts = env.reset()
+    out = [ts]
+    for _ in range(steps):
+        ts = env.step(rng.uniform(spec.minimum, spec.maximum))
+        out.append(ts)
+        if ts.last():
+            break
+    return out
+
+
+@pytest.mark.parametrize("domain, task", TASKS)
+def test_specs_identical_on_every_plant(domain, task):
+    envs = [_load(domain, task, plant=p) for p in PLANTS]
+    a0, o0 = envs[0].action_spec(), envs[0].observation_spec()
+    assert np.all(a0.minimum == -1) and np.all(a0.maximum == 1)
+    assert set(o0) == {"state", "target", "error", "normalised", "reward_terms"}
+    for env in envs[1:]:
+        assert env.action_spec() == a0
+        assert env.observation_spec() == o0
+
+
+@pytest.mark.parametrize("domain, task", TASKS)
+def test_rewards_observations_and_reproducibility(domain, task):
+    env = _load(domain, task, seed=3)
+    steps = _rollout(env, 80, seed=1)
+    rewards = [ts.reward for ts in steps[1:]]
+    assert all(0.0 <= r <= 1.0 for r in rewards)
+    first = {k: v.copy() for k, v in steps[0].observation.items()}
+    for ts in steps:
+        for v in ts.observation.values():
+            assert np.all(np.isfinite(v))
+    # observations are fresh arrays: later steps did not change the first one
+    for k, v in first.items():
+        np.testing.assert_array_equal(steps[0].observation[k], v)
+    again = _rollout(_load(domain, task, seed=3), 80, seed=1)
+    assert len(again) == len(steps)
+    for a, b in zip(steps, again):
+        np.testing.assert_array_equal(a.observation["state"], b.observation["state"])
+
+
+@pytest.mark.parametrize("domain, task", TASKS)
+def test_initial_state_is_randomised(domain, task):
+    s0 = _load(domain, task, seed=0).reset().observation["state"]
+    s1 = _load(domain, task, seed=1).reset().observation["state"]
+    assert not np.allclose(s0, s1)
+
+
+@pytest.mark.parametrize("domain, task", TASKS)
+def test_at_least_two_cameras_render(domain, task):
+    env = _load(domain, task)
+    env.reset()
+    physics = env.physics
+    assert physics.model.ncam >= 2
+    for cam in ("top", "track"):
+        frame = physics.render(48, 64, camera_id=cam)
+        assert frame.shape == (48, 64, 3) and frame.std() > 1.0
+
+
+def _mixin_case(domain, task):
+    class Case(test_utils.EnvironmentTestMixin, absltest.TestCase):
+        def make_object_under_test(self):
+            return _load(domain, task)
+
+        def make_action_sequence(self):
+            spec = self.environment.action_spec()
+            rng = np.random.default_rng(0)
+            for _ in range(60):
+                yield rng.uniform(spec.minimum, spec.maximum)
+
+    Case.__name__ = Case.__qualname__ = f"TestEnvironmentMixin_{domain}_{task}"
+    return Case
+
+
+for _domain, _task in TASKS:
+    _case = _mixin_case(_domain, _task)
+    globals()[_case.__name__] = _case
+del _case
+
+
+def test_unknown_names_list_what_exists():
+    with pytest.raises(InputError, match="fish, school"):
+        suite.load("whale", "cruise")
+    with pytest.raises(InputError, match="fish/circle"):
+        suite.load("fish", "spiral")
+    with pytest.raises(InputError, match="plant 'lake'"):
+        _load("fish", "cruise", plant="lake")
+
+
+@pytest.mark.parametrize(
+    "domain, task, kwargs, needle",
+    [
+        ("fish", "circle", {"radius": -2.0}, "radius"),
+        ("fish", "circle", {"points": 2}, "points"),
+        ("fish", "cruise", {"success_distance": float("nan")}, "success_distance"),
+        (
+            "school",
+            "square",
+            {
+                "layout": {
+                    "waypoints": [],
+                    "switch_distance": 0.3,
+                    "leader_start": [2, 2, 0],
+                    "followers": [],
+                }
+            },
+            "waypoints",
+        ),
+        ("school", "square", {"layout": "hexagon"}, "layout 'hexagon'"),
+        ("school", "square", {"n_followers": 5}, "n_followers"),
+        ("school", "square", {"eq1_form": "mirror"}, "eq1_form"),
+        ("school", "follow", {"leader_controller": "autopilot"}, "controller 'autopilot'"),
+        ("fish", "cruise", {"speed": 3}, "speed"),
+    ],
+)
+def test_bad_task_kwargs_name_the_argument(domain, task, kwargs, needle):
+    with pytest.raises(InputError, match=needle):
+        _load(domain, task, **kwargs)
+
+
+def test_nan_action_raises_naming_it():
+    env = _load("fish", "cruise")
+    env.reset()
+    with pytest.raises(InputError, match="action"):
+        env.step(np.array([np.nan, 0.0]))
+
+
+def test_actions_map_to_role_ranges():
+    env = _load("school", "square")
+    env.reset()
+    task = env.task
+    phys = task.physical_action(np.array([[-1, -1], [1, 1], [0, 0]]))
+    np.testing.assert_allclose(phys, [[0, -6], [8, 6], [4, 0]])
+    task_l = _load("fish", "cruise").task
+    np.testing.assert_allclose(task_l.physical_action(np.array([1.0, 0.0])), [[6, 0]])
+
+
+def test_eq1_targets_follow_the_leader():
+    env = _load("school", "square")
+    env.reset()
+    targets = env.task.all_targets(env.physics)
+    leader = env.physics.fish_states()[0]
+    rel = targets[1] - leader[:2]
+    assert np.hypot(*rel) == pytest.approx(0.5)
+    ang = np.arctan2(rel[1], rel[0]) - leader[2]
+    assert np.cos(ang) == pytest.approx(np.cos(np.deg2rad(135.0)))
+    assert np.sin(ang) == pytest.approx(np.sin(np.deg2rad(135.0)))
