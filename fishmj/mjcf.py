@@ -38,7 +38,7 @@ CALIBRATION_JSON = MODELS_DIR / "calibration.json"
 
 VARIANTS = ("mujoco", "exact")
 DEPTH = 0.3  # m, swimming plane (fish.xml body z)
-TWIN_TIMESTEP = 0.01  # s, RK4
+TWIN_TIMESTEP = 0.02  # s, RK4
 PLANT_TIMESTEP = 0.01  # s, implicitfast
 TAIL_MASS = 0.3  # kg, taken from the hull when the tail flaps
 LEADER_RGBA = (0.95, 0.45, 0.10)
@@ -46,6 +46,10 @@ FOLLOWER_RGBA = (
     (0.15, 0.45, 0.90), (0.10, 0.70, 0.60), (0.55, 0.30, 0.85), (0.30, 0.75, 0.20),
     (0.90, 0.75, 0.15), (0.90, 0.35, 0.60), (0.20, 0.75, 0.90), (0.60, 0.60, 0.60),
 )
+# MuJoCo gives any body with mass and no ellipsoid-model geom inertia-box drag. The flapping
+# tail should only shake the hull (force ripple), so one of its geoms joins the ellipsoid model
+# with a vanishing interaction coefficient: the body then feels no fluid at all.
+_NO_FLUID = 1e-12
 MARKER_RGBA = ((0.1, 0.85, 0.2, 0.9), (0.95, 0.2, 0.2, 0.9), (0.95, 0.9, 0.1, 0.9))
 
 
@@ -108,7 +112,9 @@ class Knobs:
         except (TypeError, ValueError):
             current = ()
         if len(current) != 2 or not all(math.isfinite(c) for c in current):
-            raise InputError(f"current={self.current!r}: expected two finite numbers (vx, vy) in m/s")
+            raise InputError(
+                f"current={self.current!r}: expected two finite numbers (vx, vy) in m/s"
+            )
         object.__setattr__(self, "current", current)
         if not isinstance(self.walls, bool):
             raise InputError(f"walls={self.walls!r}: expected True or False")
@@ -163,6 +169,7 @@ def _fish_spec(i: int, variant: str, params: FishParams, cal: FluidCalibration, 
         tail.explicitinertial = True
         servo = spec.add_actuator(name="tail", target="tail", trntype=mujoco.mjtTrn.mjTRN_JOINT)
         servo.set_to_position(kp=10.0, kv=0.2)
+        spec.geom("caudal_upper").fluid_ellipsoid = 1  # see _NO_FLUID
     body.mass, body.inertia = mass, [1.6 * izz / 3.029, 1.6 * izz / 3.029, izz]
     thrust, moment = spec.actuator("thrust"), spec.actuator("yaw_moment")
     if k.tau_s > 0:
@@ -242,6 +249,10 @@ def build_model(
     else:
         model.geom_fluid[fluid_ids, 1:4] *= k.drag_scale
         model.geom_fluid[fluid_ids, 6:12] *= k.mass_scale
+    if k.tail_hz > 0:
+        tails = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"fish{i}_caudal_upper")
+                 for i in range(int(n_fish))]
+        model.geom_fluid[tails] = [_NO_FLUID, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
     return model
 
 

@@ -108,6 +108,13 @@ def fit(tr: Transitions, substeps: int = 4) -> FishParams:
     return FishParams.from_array(np.exp(sol.x))
 
 
+def prediction_rms(tr: Transitions, params: FishParams, substeps: int = 4) -> dict[str, float]:
+    """RMS one-period prediction error of (u, v, r) by eqs (5)-(7) with ``params``: what the
+    3-DOF model cannot explain of the plant (zero for the model itself)."""
+    err = rk4_step(tr.before, tr.actions, params, tr.dt, substeps)[:, 3:] - tr.after[:, 3:]
+    return dict(zip(("u", "v", "r"), np.sqrt(np.mean(err**2, axis=0)).tolist()))
+
+
 def identify(plant: Plant, seed: int = 0, segments: int = 12, steps: int = 60) -> FishParams:
     """Excite ``plant`` and fit eqs (5)-(7) to what it did."""
     return fit(collect(plant, seed, segments, steps))

@@ -15,6 +15,7 @@ import torch
 
 from fishmj.cli import main
 from fishmj.controllers import make_controller
+from fishmj.pddpg.agent import DDPG
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.trainer import Trainer
 
@@ -26,19 +27,49 @@ def _log(path: Path) -> np.ndarray:
     return np.loadtxt(path / "log.csv", delimiter=",", skiprows=1, ndmin=2)
 
 
-def test_stacked_slots_equal_single_runs(tmp_path):
+def _same_policy(a: Path, b: Path) -> bool:
+    za, zb = np.load(a), np.load(b)
+    return za.files == zb.files and all(
+        np.array_equal(za[k], zb[k], equal_nan=za[k].dtype.kind == "f") for k in za.files)
+
+
+def test_stacked_updates_equal_single_updates():
+    """K = 3 stacked slots and three K = 1 agents, same seeds and same batches: after 20 DDPG
+    updates every slot's weights agree (bf16 off; float round-off only)."""
     torch.set_num_threads(1)
-    stacked = Trainer(TrainConfig(seeds=[3, 4], nps=[0, 5], **TINY), tmp_path / "k4")
+    cfg = TrainConfig(seeds=[0, 1, 2], lr=1e-3)
+    stacked = DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds])
+    singles = [DDPG(TrainConfig(seeds=[s], lr=1e-3), [torch.Generator().manual_seed(s)])
+               for s in cfg.seeds]
+    g = torch.Generator().manual_seed(99)
+    for _ in range(20):
+        b = {"obs": torch.randn(3, 64, 2, generator=g) * 5, "act": torch.rand(3, 64, 2, generator=g),
+             "next_obs": torch.randn(3, 64, 2, generator=g) * 5,
+             "reward": -torch.rand(3, 64, 1, generator=g) * 5,
+             "terminal": (torch.rand(3, 64, 1, generator=g) < 0.1).float()}
+        losses = stacked.update(b)
+        for k, agent in enumerate(singles):
+            single_losses = agent.update({f: t[k:k + 1] for f, t in b.items()})
+            for a, s in zip(losses, single_losses):
+                assert torch.allclose(a[k], s[0], rtol=1e-5)
+    for k, agent in enumerate(singles):
+        for name in ("actor", "critic", "actor_target", "critic_target"):
+            for p_k, p_1 in zip(getattr(stacked, name), getattr(agent, name)):
+                assert torch.allclose(p_k[k], p_1[0], atol=1e-6)
+
+
+def test_stacked_run_matches_single_run_curve(tmp_path):
+    """A stacked 2-slot run logs the same first episodes as each slot's single run (the closed
+    loop amplifies float round-off, so later episodes only agree approximately)."""
+    torch.set_num_threads(1)
+    cfg = dict(TINY, episodes=2)
+    stacked = Trainer(TrainConfig(seeds=[3], nps=[0, 5], **cfg), tmp_path / "k2")
     stacked.run(progress=False)
-    rows = _log(tmp_path / "k4")
+    rows = _log(tmp_path / "k2")
     for k, (seed, n_p) in enumerate(stacked.cfg.slots):
-        single = Trainer(TrainConfig(seeds=[seed], nps=[n_p], **TINY), tmp_path / f"s{k}")
-        single.run(progress=False)
-        mine = rows[rows[:, 0] == k][:, 1:]
-        assert np.allclose(mine, _log(tmp_path / f"s{k}")[:, 1:], rtol=1e-5, atol=1e-5)
-        w_stacked = np.load(tmp_path / "k4" / f"policy_s{seed}_np{n_p}.npz")["W2"]
-        w_single = np.load(tmp_path / f"s{k}" / f"policy_s{seed}_np{n_p}.npz")["W2"]
-        assert np.allclose(w_stacked, w_single, atol=1e-5)
+        Trainer(TrainConfig(seeds=[seed], nps=[n_p], **cfg), tmp_path / f"s{k}").run(progress=False)
+        assert np.allclose(rows[rows[:, 0] == k][:, 1:], _log(tmp_path / f"s{k}")[:, 1:],
+                           rtol=1e-4)
 
 
 def test_resume_in_process_continues_identically(tmp_path):
@@ -51,12 +82,11 @@ def test_resume_in_process_continues_identically(tmp_path):
     assert Trainer(cfg, tmp_path / "cut", resume=True).run(progress=False) == "finished"
     assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "cut"))
     for f in ("policy_s0_np5.npz", "policy_s1_np5.npz"):
-        a, b = np.load(tmp_path / "full" / f), np.load(tmp_path / "cut" / f)
-        assert all(np.array_equal(a[k], b[k]) for k in a.files)
+        assert _same_policy(tmp_path / "full" / f, tmp_path / "cut" / f)
 
 
 def _train_cmd(out: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "fishmj.cli", "train", "--episodes", "6", "--steps", "40",
+    return [str(Path(sys.executable).parent / "fishmj"), "train", "--episodes", "6", "--steps", "40",
             "--learning-starts", "30", "--batch-size", "32", "--lr", "1e-3", "--seed", "2",
             "--checkpoint-every", "1", "--no-progress", "--out", str(out), *extra]
 
@@ -77,8 +107,7 @@ def test_resume_after_kill_of_real_command(tmp_path, sig):
                              text=True)
     assert resumed.returncode == 0, resumed.stderr
     assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "cut"))
-    a, b = np.load(tmp_path / "full/policy_s2_np5.npz"), np.load(tmp_path / "cut/policy_s2_np5.npz")
-    assert all(np.array_equal(a[k], b[k]) for k in a.files)
+    assert _same_policy(tmp_path / "full/policy_s2_np5.npz", tmp_path / "cut/policy_s2_np5.npz")
 
 
 def test_checkpoint_loads_without_unpickling_code(tmp_path):

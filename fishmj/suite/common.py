@@ -148,6 +148,12 @@ class TargetTask(base.Task):
         self._show_targets(physics)
         super().initialize_episode(physics)
 
+    def normalised_action(self, physical: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`physical_action`, shaped like the action spec."""
+        p = np.asarray(physical, dtype=float).reshape(self.n_controlled, 2)
+        a = 2.0 * (p - self._low) / (self._high - self._low) - 1.0
+        return np.clip(a, -1.0, 1.0).reshape(self._shape(2))
+
     def physical_action(self, action: np.ndarray) -> np.ndarray:
         """Map normalised actions (n_controlled, 2) in [-1, 1] to N and N m."""
         a = np.asarray(action, dtype=float).reshape(self.n_controlled, 2)
@@ -170,10 +176,15 @@ class TargetTask(base.Task):
         super().after_step(physics)
 
     def _show_targets(self, physics: FishPhysics) -> None:
-        physics.set_markers(self.marker_points(physics))
+        physics.set_markers(self.all_targets(physics))
 
-    def marker_points(self, physics: FishPhysics) -> np.ndarray:
+    def all_targets(self, physics: FishPhysics) -> np.ndarray:
+        """Target of every fish in the scene (n_fish, 2); the controlled fish's by default."""
         return self._targets(physics)
+
+    def success(self, physics: FishPhysics) -> bool:
+        """Whether the episode's mission is accomplished (and nobody left the pool)."""
+        return self._mission_over(physics) and not self.outside_pool(physics)
 
     # ----- quantities -----------------------------------------------------------------
     def targets(self, physics: FishPhysics) -> np.ndarray:

@@ -50,6 +50,11 @@ class FishPhysics(dm_mujoco.Physics):
         """Per-fish (tau_u, tau_r) in N, N m, held during the next step."""
         self._action = np.asarray(action, dtype=float).reshape(self.n_fish, 2)
 
+    @property
+    def action(self) -> np.ndarray:
+        """The per-fish physical action held during the last/next step (a copy)."""
+        return self._action.copy()
+
     def step(self, nstep: int = 1) -> None:
         for _ in range(nstep):
             self.plant.step(self._action)

@@ -111,9 +111,6 @@ class School(TargetTask):
     def _targets(self, physics: FishPhysics) -> np.ndarray:
         return self.all_targets(physics)[self.controlled]
 
-    def marker_points(self, physics: FishPhysics) -> np.ndarray:
-        return self.all_targets(physics)
-
     def _update_targets(self, physics: FishPhysics) -> None:
         self.tracker.update(physics.fish_states()[0, :2])
 

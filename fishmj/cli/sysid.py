@@ -1,0 +1,47 @@
+"""``fishmj sysid``: identify m11..d33 of a named plant or an MJCF fish file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fishmj.cli.common import add_command, print_json
+from fishmj.errors import InputError
+from fishmj.params import PARAM_NAMES, TABLE1
+from fishmj.plants import PLANTS, Plant, make_plant
+from fishmj.sysid import collect, fit, prediction_rms
+
+
+def add_parser(sub) -> None:
+    p = add_command(sub, "sysid", "excite a plant and fit m11..d33 of eqs (5)-(7) by least squares",
+                    run)
+    p.add_argument("target", metavar="P_OR_MODEL",
+                   help=f"plant name ({', '.join(PLANTS)}) or an MJCF file with fish0_x/y/yaw "
+                        "joints (or x/y/yaw) and thrust/yaw_moment actuators")
+    p.add_argument("--seed", type=int, default=0, help="excitation seed")
+    p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
+
+
+def _plant(target: str) -> Plant:
+    if target in PLANTS:
+        return make_plant(target)
+    if target.lower().endswith(".xml") or Path(target).exists():
+        from fishmj.plants.mujoco import MujocoPlant
+
+        return MujocoPlant.from_xml(target)
+    raise InputError(f"plant {target!r}: expected one of {', '.join(PLANTS)} or an MJCF .xml file")
+
+
+def run(args) -> int:
+    transitions = collect(_plant(args.target), seed=args.seed)
+    params = fit(transitions)
+    rel = params.rel_err(TABLE1)
+    rms = prediction_rms(transitions, params)
+    if args.json:
+        print_json({"plant": args.target, **params.as_dict(), "rel_err": rel,
+                    "prediction_rms": rms, "samples": len(transitions.actions)})
+        return 0
+    print(f"{'param':6} {'identified':>11} {'table1':>9} {'rel_err':>9}")
+    for k in PARAM_NAMES:
+        print(f"{k:6} {getattr(params, k):11.4f} {getattr(TABLE1, k):9.4f} {100 * rel[k]:8.3f}%")
+    print("one-period prediction RMS: " + ", ".join(f"{k} {v:.2e}" for k, v in rms.items()))
+    return 0

@@ -1,0 +1,105 @@
+"""Run episodes of suite tasks with controllers (or a random policy) and record them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fishmj.controllers import Controller, make_controller
+from fishmj.errors import InputError
+from fishmj.suite.common import TargetTask
+
+RANDOM = "random"
+
+
+@dataclass
+class Episode:
+    """One recorded episode: true states and targets of every fish at every control step."""
+
+    t: np.ndarray  # (T,)
+    states: np.ndarray  # (T, n_fish, 6)
+    targets: np.ndarray  # (T, n_fish, 2)
+    actions: np.ndarray  # (T-1, n_fish, 2) physical, N and N m
+    rewards: np.ndarray  # (T-1,)
+    success: bool
+    controllers: list[str] = field(default_factory=list)  # per fish, "scripted" if not the agent
+
+    @property
+    def episode_return(self) -> float:
+        return float(np.sum(self.rewards))
+
+
+class ControllerPolicy:
+    """One controller per controlled fish of a task; maps observations to normalised actions.
+    ``"random"`` draws uniform normalised actions from a seeded generator instead."""
+
+    def __init__(self, task: TargetTask, names: list[str], seed: int = 0, **controller_kwargs):
+        if len(names) != task.n_controlled:
+            raise InputError(
+                f"controllers {names}: the task controls {task.n_controlled} fish, "
+                f"got {len(names)} controller names"
+            )
+        self.task = task
+        self.names = list(names)
+        self.rng = np.random.default_rng(seed)
+        self.controllers: list[Controller | None] = [
+            None if n == RANDOM else make_controller(n, role=r, **controller_kwargs)
+            for n, r in zip(names, task.roles)
+        ]
+
+    def reset(self) -> None:
+        for c in self.controllers:
+            if c is not None:
+                c.reset()
+
+    def __call__(self, observation: dict) -> np.ndarray:
+        n = self.task.n_controlled
+        states = np.asarray(observation["state"]).reshape(n, 6)
+        targets = np.asarray(observation["target"]).reshape(n, 2)
+        physical = np.empty((n, 2))
+        for i, c in enumerate(self.controllers):
+            if c is None:
+                physical[i] = self.task.physical_action(self.rng.uniform(-1, 1, (n, 2)))[i]
+            else:
+                physical[i] = c.act(states[i], targets[i])
+        return self.task.normalised_action(physical)
+
+
+def run_episode(
+    env, policy: ControllerPolicy, on_step: Callable[[object], None] | None = None
+) -> Episode:
+    """Run ``policy`` in ``env`` until the episode ends; ``on_step(physics)`` after each step
+    (and after reset), e.g. to grab video frames."""
+    task: TargetTask = env.task
+    physics = env.physics
+    policy.reset()
+    ts = env.reset()
+    t, states, targets, actions, rewards = [], [], [], [], []
+
+    def record() -> None:
+        t.append(physics.plant.time)
+        states.append(physics.fish_states())
+        targets.append(task.all_targets(physics))
+        if on_step is not None:
+            on_step(physics)
+
+    record()
+    while not ts.last():
+        ts = env.step(policy(ts.observation))
+        actions.append(physics.action)
+        rewards.append(ts.reward)
+        record()
+    names = ["scripted"] * physics.n_fish
+    for i, n in zip(task.controlled, policy.names):
+        names[i] = n
+    return Episode(
+        t=np.array(t),
+        states=np.array(states),
+        targets=np.array(targets),
+        actions=np.array(actions).reshape(-1, physics.n_fish, 2),
+        rewards=np.array(rewards),
+        success=task.success(physics),
+        controllers=names,
+    )
