@@ -51,34 +51,44 @@ def controller_names(task, args) -> tuple[list[str], dict]:
     return [leader, *followers], {}
 
 
-def run(args) -> int:
-    if args.episodes < 1:
-        raise InputError(f"--episodes {args.episodes}: expected >= 1")
-    probe = suite.load_name(args.task, task_kwargs={"plant": "analytic", "random": 0}).task
-    names, extra = controller_names(probe, args)
+def run_task(
+    task: str,
+    names: list[str],
+    extra: dict,
+    plant: str,
+    seed: int = 0,
+    episodes: int = 1,
+    video: str | None = None,
+) -> dict:
+    """Run ``episodes`` episodes (seeds ``seed``, ``seed+1``...) and summarise their metrics."""
+    if episodes < 1:
+        raise InputError(f"--episodes {episodes}: expected >= 1")
     per_episode = []
-    for k in range(args.episodes):
-        env = suite.load_name(
-            args.task, task_kwargs={"plant": args.plant, "random": args.seed + k, **extra}
-        )
-        policy = ControllerPolicy(env.task, names, seed=args.seed + k)
-        recorder = VideoRecorder() if (args.video and k == 0) else None
+    for k in range(episodes):
+        env = suite.load_name(task, task_kwargs={"plant": plant, "random": seed + k, **extra})
+        policy = ControllerPolicy(env.task, names, seed=seed + k)
+        recorder = VideoRecorder() if (video and k == 0) else None
         ep = run_episode(env, policy, on_step=recorder)
         per_episode.append(episode_metrics(env.task, ep))
         if recorder is not None:
-            print(f"video: {recorder.write(args.video)}", file=sys.stderr)
+            print(f"video: {recorder.write(video)}", file=sys.stderr)
         print(
-            f"episode {k + 1}/{args.episodes}: return {ep.episode_return:.1f}, "
-            f"success {ep.success}",
+            f"episode {k + 1}/{episodes}: return {ep.episode_return:.1f}, success {ep.success}",
             file=sys.stderr,
         )
-    result = {
-        "task": args.task,
-        "plant": args.plant,
+    return {
+        "task": task,
+        "plant": plant,
         "controllers": names,
-        "seed": args.seed,
+        "seed": seed,
         **summarize(per_episode),
     }
+
+
+def run(args) -> int:
+    probe = suite.load_name(args.task, task_kwargs={"plant": "analytic", "random": 0}).task
+    names, extra = controller_names(probe, args)
+    result = run_task(args.task, names, extra, args.plant, args.seed, args.episodes, args.video)
     if args.json:
         print_json(result)
     else:

@@ -1,0 +1,93 @@
+"""``fishmj run``: real episodes with the LOS baseline and a random policy, JSON metrics."""
+
+import json
+
+import numpy as np
+import pytest
+
+from fishmj.cli import main
+
+
+def _json(capsys) -> dict:
+    return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def test_run_circle_los_reports_steady_distance(capsys):
+    assert main(["run", "fish/circle", "--controller", "los", "--plant", "analytic", "--json"]) == 0
+    out = _json(capsys)
+    assert out["episodes"] == 1 and out["success_rate"] == 1.0
+    assert 0.25 < out["steady_distance_m"] < 0.6
+
+
+def test_run_square_reports_paper_metrics(capsys):
+    assert (
+        main(
+            [
+                "run",
+                "school/square",
+                "--leader",
+                "los",
+                "--followers",
+                "los,random",
+                "--plant",
+                "mujoco-exact",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    out = _json(capsys)
+    assert out["controllers"] == ["los", "los", "random"]
+    assert out["leader"]["path_length_m"] > 10.0
+    f = out["followers"]
+    assert [x["controller"] for x in f] == ["los", "random"]
+    for x in f:
+        assert set(x) == {
+            "controller",
+            "path_length_m",
+            "phi_rmse_deg",
+            "phi_mae_deg",
+            "mean_distance_m",
+        }
+        assert x["phi_rmse_deg"] >= x["phi_mae_deg"] >= 0
+    assert f[0]["mean_distance_m"] < f[1]["mean_distance_m"]  # LOS follows, random does not
+
+
+def test_run_cruise_random_episodes(capsys):
+    assert (
+        main(
+            [
+                "run",
+                "fish/cruise",
+                "--controller",
+                "random",
+                "--plant",
+                "analytic",
+                "--episodes",
+                "2",
+                "--seed",
+                "5",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    out = _json(capsys)
+    assert out["episodes"] == 2
+    assert np.isfinite(out["overshoot_m"]) and np.isfinite(out["mean_return"])
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["run", "fish/whirl"], "fish/circle"),
+        (["run", "fish/cruise", "--controller", "pid"], "controller 'pid'"),
+        (["run", "school/square", "--followers", "los"], "--followers"),
+        (["run", "fish/cruise", "--plant", "ocean"], "plant 'ocean'"),
+        (["run", "fish/cruise", "--episodes", "0"], "--episodes"),
+    ],
+)
+def test_run_bad_input_exits_2(capsys, argv, needle):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]
