@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from fishmj.cli.common import add_command, print_json
 from fishmj.mjcf import CALIBRATION_JSON
 from fishmj.params import PARAM_NAMES, TABLE1
@@ -23,6 +25,8 @@ def run(args) -> int:
 
     if args.max_evals < 1:
         raise InputError(f"--max-evals={args.max_evals}: expected an integer >= 1")
+    if not Path(args.out).parent.is_dir():
+        raise InputError(f"--out {args.out}: its folder does not exist")
     cal, ident = calibrate(seed=args.seed, max_evals=args.max_evals)
     record = save(cal, ident, args.seed, args.out)
     if args.json:

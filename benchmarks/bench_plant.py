@@ -1,0 +1,90 @@
+"""Cost of one 0.1 s control period on each plant, 1 and 8 fish, against raw ``mj_step``.
+
+For each MuJoCo plant and school size: ``plant.step(actions)`` (write ctrl, ``substeps``
+engine steps, read the (n, 6) state) against ``mj_step(model, data, substeps)`` on a copy of
+the same model in the same run. Medians and p95 over ``--repeats`` blocks of ``--steps``
+periods (per-period time = block time / steps). The analytic plant is listed for reference.
+Readable table, then one JSON line.
+
+    python benchmarks/bench_plant.py [--repeats 15] [--steps 50]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+
+import mujoco
+import numpy as np
+
+from fishmj.plants import make_plant
+
+PLANTS = ("analytic", "mujoco", "mujoco-exact")
+SCHOOLS = (1, 8)
+
+
+def school_states(n: int) -> np.ndarray:
+    """n fish 2 m apart in the pool, gliding forward."""
+    xy = [(1.0 + 2.0 * (i % 4), 2.0 + 4.0 * (i // 4)) for i in range(n)]
+    return np.array([[x, y, 0.0, 0.2, 0.0, 0.0] for x, y in xy])
+
+
+def per_period_us(fn, steps: int, repeats: int) -> np.ndarray:
+    """Microseconds per call of ``fn`` for each of ``repeats`` blocks of ``steps`` calls."""
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            fn()
+        out.append((time.perf_counter() - t0) / steps * 1e6)
+    return np.array(out)
+
+
+def bench(name: str, n: int, steps: int, repeats: int) -> dict:
+    plant = make_plant(name, n_fish=n)
+    plant.reset(school_states(n))
+    actions = np.random.default_rng(0).uniform([0.0, -6.0], [8.0, 6.0], size=(n, 2)) * 0.5
+    plant_us = per_period_us(lambda: plant.step(actions), steps, repeats)
+    row = {"plant": name, "n_fish": n, "plant_us_median": float(np.median(plant_us)),
+           "plant_us_p95": float(np.percentile(plant_us, 95))}
+    if hasattr(plant, "model"):
+        model = plant.model
+        data = mujoco.MjData(model)
+        data.qpos[:], data.qvel[:], data.ctrl[:] = plant.data.qpos, plant.data.qvel, plant.data.ctrl
+        raw_us = per_period_us(lambda: mujoco.mj_step(model, data, plant.substeps), steps,
+                               repeats)
+        row.update(substeps=plant.substeps, raw_us_median=float(np.median(raw_us)),
+                   raw_us_p95=float(np.percentile(raw_us, 95)),
+                   ratio=float(np.median(plant_us) / np.median(raw_us)))
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=15)
+    parser.add_argument("--steps", type=int, default=50)
+    args = parser.parse_args()
+    rows = [bench(p, n, args.steps, args.repeats) for p in PLANTS for n in SCHOOLS]
+    print(f"{'plant':13} {'fish':>4} {'plant us':>9} {'p95':>8} {'raw mj_step us':>15} "
+          f"{'ratio':>6}")
+    for r in rows:
+        raw = f"{r['raw_us_median']:15.1f}" if "raw_us_median" in r else f"{'-':>15}"
+        ratio = f"{r['ratio']:6.2f}" if "ratio" in r else f"{'-':>6}"
+        print(f"{r['plant']:13} {r['n_fish']:4d} {r['plant_us_median']:9.1f} "
+              f"{r['plant_us_p95']:8.1f} {raw} {ratio}")
+    goal = max(r["ratio"] for r in rows if r["n_fish"] == 8 and "ratio" in r)
+    print(json.dumps({
+        "benchmark": "bench_plant", "control_period_s": 0.1, "repeats": args.repeats,
+        "steps": args.steps, "results": rows, "max_ratio_8_fish": goal,
+        "goal_ratio_8_fish": 1.5, "goal_met": goal <= 1.5,
+        "machine": {"platform": platform.platform(), "python": platform.python_version(),
+                    "cpu_count": os.cpu_count(), "processor": platform.processor(),
+                    "mujoco": mujoco.__version__},
+    }))
+
+
+if __name__ == "__main__":
+    main()
