@@ -33,9 +33,11 @@ class Episode:
 
 class ControllerPolicy:
     """One controller per controlled fish of a task; maps observations to normalised actions.
-    ``"random"`` draws uniform normalised actions from a seeded generator instead."""
+    Each entry of ``controllers`` is a controller name (built for the fish's role), a ready
+    :class:`Controller`, or ``"random"`` (uniform normalised actions from a seeded generator)."""
 
-    def __init__(self, task: TargetTask, names: list[str], seed: int = 0, **controller_kwargs):
+    def __init__(self, task: TargetTask, controllers: list[str | Controller], seed: int = 0):
+        names = [c if isinstance(c, str) else c.name for c in controllers]
         if len(names) != task.n_controlled:
             raise InputError(
                 f"controllers {names}: the task controls {task.n_controlled} fish, "
@@ -45,8 +47,8 @@ class ControllerPolicy:
         self.names = list(names)
         self.rng = np.random.default_rng(seed)
         self.controllers: list[Controller | None] = [
-            None if n == RANDOM else make_controller(n, role=r, **controller_kwargs)
-            for n, r in zip(names, task.roles)
+            c if not isinstance(c, str) else None if c == RANDOM else make_controller(c, role=r)
+            for c, r in zip(controllers, task.roles)
         ]
 
     def reset(self) -> None:

@@ -12,6 +12,7 @@ CONTROLLERS: dict[str, str] = {
     "los": "fishmj.controllers.los:LOSController",
     "nmpc": "fishmj.controllers.nmpc:NMPCController",
     "pddpg": "fishmj.controllers.pddpg:PDDPGController",
+    "selector": "fishmj.controllers.selector:SelectorController",
 }
 
 

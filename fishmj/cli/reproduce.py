@@ -1,0 +1,113 @@
+"""``fishmj reproduce``: every experiment of Sec. 4 — figures, metrics JSON and a report.
+
+``--quick`` uses the shipped policies (``policies/``) and the stored sweep logs
+(``policies/sweep/``) for the training curves; the full mode first re-runs the sweep
+(``fishmj sweep``: 6 seeds x N_p in {0, 3, 5, 8, 10}, the paper's budget unless
+``--episodes`` says otherwise), then evaluates.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from fishmj.cli.common import add_command, print_json
+from fishmj.errors import InputError
+from fishmj.paper import paper
+from fishmj.plants import PLANTS
+
+_P = paper()["pddpg"]
+SWEEP_DIR = Path(__file__).resolve().parents[2] / "policies" / "sweep"
+
+
+def add_parser(sub) -> None:
+    p = add_command(sub, "reproduce", "every experiment of Sec. 4: figures and a report", run)
+    p.add_argument("--quick", action="store_true",
+                   help="shipped policies and stored sweep logs (no training)")
+    p.add_argument("--out", default="runs/reproduce", help="output folder")
+    p.add_argument("--plants", default="analytic,mujoco", help="plants to evaluate on")
+    p.add_argument("--seed", type=int, default=0, help="task seed (start jitter)")
+    p.add_argument("--episodes", type=int, default=_P["episodes"],
+                   help="full mode: training episodes per sweep run")
+    p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
+
+
+def _training_curves(args, out: Path) -> tuple[dict, list[str]]:
+    from fishmj.pddpg import sweep
+
+    seeds = list(range(_P["seeds_per_setting"]))
+    nps = list(_P["np_ablation"])
+    sweep_dir = SWEEP_DIR if args.quick else out / "sweep"
+    jobs = sweep.plan(seeds, nps, sweep_dir)
+    if not args.quick:
+        sweep.run(jobs, ["--episodes", str(args.episodes)])
+    curves = sweep.curves(sweep.read_logs(jobs), smooth=10)
+    if not curves:
+        raise InputError(f"{sweep_dir}: no sweep logs found (run `fishmj sweep --out {sweep_dir}`)")
+    return sweep.summarise(curves), sweep.plot(curves, out, fig3_np=_P["np_default"])
+
+
+def run(args) -> int:
+    from fishmj.reproduce import experiments, figures
+    from fishmj.reproduce.report import write_report
+
+    plants = args.plants.split(",")
+    for p in plants:
+        if p not in PLANTS:
+            raise InputError(f"--plants: {p!r} is not one of {', '.join(PLANTS)}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    training, figs = _training_curves(args, out)
+    n_ps = list(_P["np_ablation"])
+    by_plant: dict = {}
+    steps = [(p, what) for p in plants for what in ("fix_point", "circle", "square")]
+    for plant, what in tqdm(steps, desc="reproduce", file=sys.stderr):
+        r = by_plant.setdefault(plant, {})
+        if what == "fix_point":
+            eps = experiments.fix_point(plant, n_ps, args.seed)
+            r["fix_point"] = {str(k): m for k, (_, m) in eps.items()}
+            figs += figures.fix_point({k: e for k, (e, _) in eps.items()}, out, plant)
+        elif what == "circle":
+            ep, r["circle"] = experiments.circle(plant, args.seed)
+            figs += figures.circle(ep, out, plant)
+        else:
+            eps = {f: experiments.square(plant, f, args.seed) for f in experiments.SQUARE_FOLLOWERS}
+            r["square"] = {f: m for f, (_, m) in eps.items()}
+            figs += figures.square({f: e for f, (e, _) in eps.items()}, out, plant)
+    results = {
+        "command": f"fishmj reproduce{' --quick' if args.quick else ''} --plants {args.plants} "
+        f"--seed {args.seed}",
+        "machine": f"{platform.node() or 'host'} ({platform.machine()}, {platform.platform()})",
+        "plants": plants, "n_ps": [n for n in n_ps if str(n) in by_plant[plants[0]]["fix_point"]],
+        "training": training, "by_plant": by_plant, "paper": paper()["results"],
+        "wall_s": time.perf_counter() - t0,
+    }
+    notes = [
+        "Fix-point (Figs 5-6): fish/cruise_paper, start (2, 2), yaw -100 deg, target (6, 6); the "
+        "paper prints only the start yaw. One leader policy per N_p from policies/.",
+        "Circle (Figs 7-8): fish/circle, centre (4, 4), r = 2 m, 200 points, switch 0.3 m; start "
+        "near (6, 3) heading north; steady distance = mean d_sg over t >= 10 s.",
+        "Square (Figs 9-11): school/square with one follower at d_f = 0.5 m, phi_f = 135 deg "
+        "(eq 1 in its rigid-offset form), behind the shipped PDDPG leader; one mission per "
+        "follower controller (PDDPG, NMPC, the event-triggered selector); RMSE/MAE of phi_sg over "
+        "t in [10 s, 20 s] as in Sec. 4.2.3.",
+        "The paper's figures come from its own simulation of eqs 2-7; 'analytic' is that model, "
+        "'mujoco' the calibrated MuJoCo fish (a different plant; see models/README.md).",
+        "Training curves (Figs 3-4): " + ("stored sweep logs in policies/sweep/ (see "
+                                          "policies/README.md for their budget)." if args.quick
+                                          else f"re-trained here, {args.episodes} episodes/run."),
+    ]
+    (out / "metrics.json").write_text(json.dumps(results, indent=1, default=float))
+    report = write_report(results, figs, out, notes)
+    print(f"report: {report}", file=sys.stderr)
+    if args.json:
+        print_json(results)
+    else:
+        print(report.read_text())
+    return 0

@@ -1,0 +1,94 @@
+"""The per-follower controller selector of Fig. 2: the paper's toggle and an event-triggered rule.
+
+* ``rule="toggle"`` is the paper's toggle switch: the follower always uses ``primary`` (or
+  ``secondary`` when ``use_secondary``), chosen before the mission.
+* ``rule="event"`` (ours): act with ``primary`` unless an overshoot is predicted. The event is
+  evaluated with the analytic model (the same predictor PDDPG uses): the fish is rolled out
+  ``horizon`` control periods from its observed state with ``primary``'s action held; if the
+  predicted bearing error phi_sg crosses zero and swings more than ``overshoot_deg`` beyond it,
+  the fish uses ``secondary`` for the next ``hold`` steps. Both controllers see every step, so
+  warm starts and PDDPG's d_max stay current whichever one acts.
+
+Default pairing: NMPC as primary (it reaches the moving target fastest) and PDDPG, whose
+predictive training suppresses overshoot (Sec. 4.2.3), as the secondary for predicted turns.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fishmj.controllers.base import Controller, Role
+from fishmj.dynamics import rk4_step
+from fishmj.errors import InputError
+from fishmj.geometry import target_error
+
+
+class SelectorController(Controller):
+    """Chooses between two named controllers per step (see module docstring)."""
+
+    name = "selector"
+
+    def __init__(
+        self,
+        role: Role = "follower",
+        primary: str = "nmpc",
+        secondary: str = "pddpg",
+        rule: str = "event",
+        use_secondary: bool = False,
+        horizon: int = 5,
+        overshoot_deg: float = 10.0,
+        hold: int = 5,
+        **kw,
+    ):
+        from fishmj.controllers import make_controller
+
+        super().__init__(role=role, **kw)
+        if rule not in ("toggle", "event"):
+            raise InputError(f"rule={rule!r}: expected 'toggle' or 'event'")
+        if int(horizon) != horizon or horizon < 1:
+            raise InputError(f"horizon={horizon}: expected an integer >= 1")
+        if not np.isfinite(overshoot_deg) or overshoot_deg < 0:
+            raise InputError(f"overshoot_deg={overshoot_deg}: expected a finite angle >= 0")
+        self.primary = make_controller(primary, role=role)
+        self.secondary = make_controller(secondary, role=role)
+        self.rule, self.use_secondary = rule, bool(use_secondary)
+        self.horizon, self.hold = int(horizon), int(hold)
+        self.overshoot = np.deg2rad(overshoot_deg)
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        self.primary.reset()
+        self.secondary.reset()
+        self._hold_left = 0
+        self.secondary_steps = 0
+
+    def predicts_overshoot(self, state: np.ndarray, target: np.ndarray, action: np.ndarray) -> bool:
+        """Whether holding ``action`` swings phi_sg past zero by more than ``overshoot_deg``."""
+        _, phi0 = target_error(state, target)
+        s = state
+        for _ in range(self.horizon):
+            s = rk4_step(s, action, self.params, self.dt)
+            _, phi = target_error(s, target)
+            if np.sign(phi) == -np.sign(phi0) and abs(phi) > self.overshoot:
+                return True
+        return False
+
+    def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
+        a_primary = self.primary.act(state, target)
+        a_secondary = self.secondary.act(state, target)
+        if self.rule == "toggle":
+            use_secondary = self.use_secondary
+        else:
+            if self._hold_left == 0 and self.predicts_overshoot(state, target, a_primary):
+                self._hold_left = self.hold
+            use_secondary = self._hold_left > 0
+            self._hold_left = max(0, self._hold_left - 1)
+        self.secondary_steps += int(use_secondary)
+        self._last_status = self.primary.stats[-1].status
+        return a_secondary if use_secondary else a_primary
+
+    def summary(self) -> dict[str, float]:
+        out = super().summary()
+        out["secondary_fraction"] = self.secondary_steps / max(1, len(self.stats))
+        return out

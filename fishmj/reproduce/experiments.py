@@ -1,0 +1,57 @@
+"""The Sec. 4 test experiments as suite episodes with the shipped (or given) policies.
+
+Choices stated (the paper does not print them): the fix-point case is ``fish/cruise_paper``
+(start (2, 2), yaw -100 deg, target (6, 6)); the circle is ``fish/circle`` (start near (6, 3)
+heading north); the square school runs one follower at the paper's d_f = 0.5 m, phi_f = 135 deg
+per mission, once with a PDDPG follower and once with an NMPC follower (and once with the
+event-triggered selector), always behind a PDDPG leader. Every run uses seed ``seed`` so the
+start jitter is the same for each controller.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fishmj import suite
+from fishmj.controllers import Controller, make_controller
+from fishmj.controllers.pddpg import POLICY_DIR, PDDPGController
+from fishmj.evaluation import episode_metrics
+from fishmj.runner import ControllerPolicy, Episode, run_episode
+
+
+def leader_policy(n_p: int) -> Path | None:
+    """The leader policy trained with ``n_p`` prediction steps, if shipped."""
+    path = POLICY_DIR / f"leader_np{n_p}.npz"
+    return path if path.is_file() else None
+
+
+def _episode(task: str, controllers: list[str | Controller], plant: str, seed: int,
+             **task_kwargs) -> tuple[Episode, dict]:
+    env = suite.load_name(task, task_kwargs={"plant": plant, "random": seed, **task_kwargs})
+    ep = run_episode(env, ControllerPolicy(env.task, controllers, seed=seed))
+    return ep, episode_metrics(env.task, ep)
+
+
+def fix_point(plant: str, n_ps: list[int], seed: int = 0) -> dict[int, tuple[Episode, dict]]:
+    """Figs 5-6: ``fish/cruise_paper`` with the leader policy of each available N_p."""
+    out = {}
+    for n_p in n_ps:
+        path = leader_policy(n_p)
+        if path is not None:
+            ctrl = PDDPGController(role="leader", policy=path)
+            out[n_p] = _episode("fish/cruise_paper", [ctrl], plant, seed)
+    return out
+
+
+def circle(plant: str, seed: int = 0) -> tuple[Episode, dict]:
+    """Figs 7-8: the shipped PDDPG leader on the circle."""
+    return _episode("fish/circle", ["pddpg"], plant, seed)
+
+
+SQUARE_FOLLOWERS = ("pddpg", "nmpc", "selector")
+
+
+def square(plant: str, follower: str, seed: int = 0) -> tuple[Episode, dict]:
+    """Figs 9-11: PDDPG leader on the square, one follower (d_f 0.5 m, phi_f 135 deg)."""
+    return _episode("school/square", ["pddpg", make_controller(follower, role="follower")],
+                    plant, seed, n_followers=1)
