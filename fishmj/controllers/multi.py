@@ -2,9 +2,10 @@
 
 NMPC controllers with equal settings share one compiled solver (``make_solver`` is cached), so
 a group of n followers costs one compilation and n warm-started solves per period, each fish
-keeping its own warm start. Solving them one after the other measured cheaper here than one
-batched NLP of n decoupled fish (whose KKT system grows n-fold while each fish's own solve
-already converges in 2-3 SQP iterations); ``benchmarks/bench_nmpc.py`` reports the period cost.
+keeping its own warm start. One batched NLP of 8 decoupled fish was tried here with the same
+sqpmethod + qrqp and lost badly: its solves stalled ("search direction becomes too small") and
+took 0.05-20 s each, where the 8 separate warm-started solves converge in 2-3 SQP iterations
+apiece. ``benchmarks/bench_nmpc.py`` reports the period cost.
 """
 
 from __future__ import annotations

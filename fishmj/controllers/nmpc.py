@@ -10,9 +10,9 @@ problem smooth and, with Q_phi = 0.2 against Q_xy = 50, only steers the early tu
 near the current heading makes the fish turn the short way round and keeps phi unbounded, as the
 analytic plant integrates it.
 
-At a fixed target the fish, which cannot swim backwards or sideways, ends circling on the spot
-within millimetres of it (no smooth feedback stabilises such a vehicle to a point); the
-fix-point test bounds that distance.
+At a fixed target the fish, which cannot swim backwards or sideways, spirals in and ends
+turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
+vehicle to a point); the fix-point test bounds that distance.
 
 A failed solve never escapes the control loop: after the rescue solver (below) fails too, the
 controller applies the shifted previous solution (or, with none left, zero thrust and zero
@@ -52,7 +52,7 @@ def heading_reference(state: np.ndarray, target: np.ndarray) -> float:
 class NMPCController(Controller):
     """Multiple-shooting NMPC with Table 1 weights; ``solver`` is ``sqp`` (default), ``ipopt``
     or ``fatrop`` (see :data:`fishmj.controllers.nmpc_problem.SOLVERS`); ``max_iter`` caps its
-    iterations.
+    iterations; ``jit`` compiles the NLP's functions to C (faster solves, slower start).
 
     When ``solver`` fails, the same problem is solved once more by ``rescue`` (IPOPT by default,
     None for none) before falling back: the exact-Hessian SQP stalls on indefinite QPs from a
@@ -77,6 +77,7 @@ class NMPCController(Controller):
         max_iter: int | None = None,
         rescue: str | None = "ipopt",
         substeps: int = 1,
+        jit: bool = False,
     ):
         super().__init__(role, params, dt)
         self.config = OCPConfig(
@@ -86,7 +87,7 @@ class NMPCController(Controller):
         )
         self.solver_name = solver
         self.rescue = None if rescue == solver else rescue
-        self._solver = make_solver(self.config, solver, max_iter)
+        self._solver = make_solver(self.config, solver, max_iter, bool(jit))
         self._lbw, self._ubw = self.config.bounds()
         self._xi, self._ui = self.config.layout()
         self.reset()

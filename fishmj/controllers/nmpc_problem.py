@@ -129,9 +129,15 @@ def _solver_options(name: str, max_iter: int | None, n_g: int) -> tuple[str, dic
     raise InputError(f"solver={name!r}: expected one of {', '.join(SOLVERS)}")
 
 
+# C code generation of the NLP's functions: ~20 % faster solves for ~5 s of gcc at construction
+_JIT = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}}
+
+
 @lru_cache(maxsize=32)
-def make_solver(cfg: OCPConfig, name: str = "sqp", max_iter: int | None = None) -> ca.Function:
-    """The compiled NLP solver for ``cfg``, shared by every controller with the same settings."""
+def make_solver(
+    cfg: OCPConfig, name: str = "sqp", max_iter: int | None = None, jit: bool = False
+) -> ca.Function:
+    """The NLP solver for ``cfg``, shared by every controller with the same settings."""
     nlp = build_nlp(cfg)
     plugin, opts = _solver_options(name, max_iter, nlp["g"].numel())
-    return ca.nlpsol(f"nmpc_{name}", plugin, nlp, {**_QUIET, **opts})
+    return ca.nlpsol(f"nmpc_{name}", plugin, nlp, {**_QUIET, **opts, **(_JIT if jit else {})})

@@ -1,0 +1,140 @@
+"""NMPC (Sec. 3.2) with real CasADi solvers: convergence, bounds, fallback, rescue, agreement."""
+
+from __future__ import annotations
+
+import importlib.util
+import logging
+
+import numpy as np
+import pytest
+
+from fishmj.controllers import make_controller
+from fishmj.controllers.base import action_bounds
+from fishmj.controllers.multi import ControllerGroup
+from fishmj.controllers.nmpc import NMPCController, heading_reference
+from fishmj.errors import InputError
+from fishmj.geometry import target_error
+from fishmj.plants import make_plant
+
+START = np.array([0.0, 0.0, np.deg2rad(-100.0), 0.0, 0.0, 0.0])  # Sec. 4.2.1 start yaw
+TARGET = np.array([4.0, 3.0])
+
+
+def run(ctrl, plant_name: str, start, target, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """States (steps + 1, 6) and actions (steps, 2) of ``ctrl`` steering one fish to ``target``."""
+    plant = make_plant(plant_name)
+    states, actions = [plant.reset(np.asarray(start, float))[0]], []
+    for _ in range(steps):
+        actions.append(ctrl.act(states[-1], target))
+        states.append(plant.step(actions[-1])[0])
+    return np.array(states), np.array(actions)
+
+
+def test_converges_to_fixed_target_analytic():
+    ctrl = NMPCController()
+    states, actions = run(ctrl, "analytic", START, TARGET, 150)
+    assert target_error(states[-1], TARGET)[0] < 0.05
+    low, high = action_bounds("follower")
+    assert np.all(actions >= low) and np.all(actions <= high)
+    assert ctrl.summary()["fallbacks"] == 0
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("fishmj.plants.mujoco") is None,
+    reason="fishmj.plants.mujoco (the MuJoCo plant) is not in this checkout yet",
+)
+def test_converges_to_fixed_target_mujoco():
+    ctrl = NMPCController()
+    states, _ = run(ctrl, "mujoco", START, TARGET, 200)
+    assert target_error(states[-1], TARGET)[0] < 0.1
+    assert ctrl.summary()["fallbacks"] == 0
+
+
+def test_solver_bounds_hold_for_the_leader():
+    """The leader's 6 N limit is a constraint of the NLP, not only the final clip."""
+    ctrl = make_controller("nmpc", role="leader")
+    facing = np.array([0.0, 0.0, np.arctan2(3.0, 4.0), 0.0, 0.0, 0.0])
+    for _ in range(5):
+        ctrl.act(facing, TARGET)
+        _, plan = ctrl.predicted()
+        assert plan[:, 0].max() <= 6.0 + 1e-8 and plan[:, 0].min() >= -1e-8
+        assert np.abs(plan[:, 1]).max() <= 6.0 + 1e-8
+    assert plan[:, 0].max() == pytest.approx(6.0)  # far from the target it swims flat out
+
+
+def test_fast_solver_agrees_with_ipopt():
+    runs = {name: run(NMPCController(solver=name), "analytic", START, TARGET, 120)
+            for name in ("sqp", "ipopt")}
+    (s_sqp, a_sqp), (s_ip, a_ip) = runs["sqp"], runs["ipopt"]
+    assert np.max(np.abs(a_sqp - a_ip)) < 1e-3
+    assert np.max(np.hypot(*(s_sqp[:, :2] - s_ip[:, :2]).T)) < 1e-3
+
+
+def test_fatrop_solves_the_same_problem():
+    state = np.array([0.5, 0.2, 0.3, 0.2, 0.0, 0.1])
+    a = {name: NMPCController(solver=name).act(state, TARGET) for name in ("fatrop", "ipopt")}
+    np.testing.assert_allclose(a["fatrop"], a["ipopt"], atol=1e-4)
+
+
+def test_failed_solve_falls_back_to_the_shifted_plan(caplog):
+    """A real failure: an overflowing target makes the objective infinite in CasADi."""
+    ctrl = NMPCController(rescue=None)
+    state = np.array([0.0, 0.0, 0.5, 0.2, 0.0, 0.0])
+    ctrl.act(state, TARGET)
+    _, plan = ctrl.predicted()  # already shifted: plan[j] is what step j + 1 would apply
+    with caplog.at_level(logging.WARNING, logger="fishmj.controllers.nmpc"):
+        applied = [ctrl.act(state, np.array([1e200, 0.0])) for _ in range(ctrl.config.horizon)]
+    assert all(st.status.startswith("fallback:") for st in ctrl.stats[1:])
+    np.testing.assert_allclose(applied[:-1], np.clip(plan[:-1], ctrl.low, ctrl.high))
+    np.testing.assert_array_equal(applied[-1], [0.0, 0.0])  # plan exhausted: coast
+    assert ctrl.summary()["fallbacks"] == ctrl.config.horizon
+    assert "solve failed" in caplog.text
+    ctrl.act(state, TARGET)  # and it recovers
+    assert ctrl.stats[-1].status == "ok"
+
+
+def test_iteration_cap_fails_safely():
+    """max_iter=0 makes every solve fail: the loop keeps running with the safe action."""
+    ctrl = NMPCController(max_iter=0, rescue=None)
+    _, actions = run(ctrl, "analytic", START, TARGET, 3)
+    np.testing.assert_array_equal(actions, 0.0)
+    assert ctrl.summary()["fallbacks"] == 3
+
+
+def test_cold_start_behind_is_rescued_by_ipopt():
+    """From rest with the target straight behind, the exact-Hessian SQP stalls; IPOPT rescues
+    the step and its plan warm-starts the SQP from then on."""
+    ctrl = NMPCController()
+    states, _ = run(ctrl, "analytic", np.zeros(6), np.array([-2.0, 0.0]), 150)
+    assert ctrl.stats[0].status.startswith("rescued:")
+    assert all(st.status == "ok" for st in ctrl.stats[1:])
+    assert target_error(states[-1], np.array([-2.0, 0.0]))[0] < 0.05
+
+
+def test_nan_state_raises():
+    with pytest.raises(InputError, match="state"):
+        NMPCController().act(np.array([np.nan, 0, 0, 0, 0, 0]), TARGET)
+
+
+def test_unknown_solver_is_an_input_error():
+    with pytest.raises(InputError, match="solver"):
+        NMPCController(solver="nope")
+
+
+def test_heading_reference_unwraps_near_current_heading():
+    state = np.array([0.0, 0.0, 4 * np.pi + 3.0, 0, 0, 0])
+    ref = heading_reference(state, np.array([-1.0, -0.1]))  # bearing ~ -pi + 0.1
+    assert abs(ref - state[2]) <= np.pi
+    assert np.isclose(np.remainder(ref - np.arctan2(-0.1, -1.0), 2 * np.pi), 0.0)
+
+
+def test_followers_share_one_solver_and_keep_their_own_plans():
+    group = ControllerGroup.of("nmpc", 3)
+    assert len({id(c._solver) for c in group.controllers}) == 1
+    plant = make_plant("analytic", n_fish=3)
+    states = plant.reset(np.array([[0, 0, 0, 0, 0, 0], [1, 0, 1, 0, 0, 0], [0, 1, 2, 0, 0, 0.0]]))
+    targets = np.array([[3.0, 0.0], [1.0, 3.0], [-2.0, 1.0]])
+    for _ in range(120):
+        states = plant.step(group.act(states, targets))
+    assert np.all(target_error(states, targets)[0] < 0.05)
+    assert group.period_times_s().shape == (120,)
