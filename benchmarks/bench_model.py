@@ -45,29 +45,51 @@ def main() -> None:
         s = rng.normal(size=(batch, 6))
         a = rng.normal(size=(batch, 2))
         calls = max(20, 40000 // batch)
-        t_np = _median_seconds(lambda: rk4_step(s, a), calls, args.repeats)
+        t_np = _median_seconds(lambda s=s, a=a: rk4_step(s, a), calls, args.repeats)
         ts, ta = torch.tensor(s), torch.tensor(a)
         with torch.no_grad():
-            t_t = _median_seconds(lambda: rk4_step(ts, ta), calls, args.repeats)
-        rows.append({"batch": batch, "numpy_steps_per_s": batch / t_np,
-                     "torch_steps_per_s": batch / t_t, "numpy_us": t_np * 1e6,
-                     "torch_us": t_t * 1e6})
+            t_t = _median_seconds(lambda s=ts, a=ta: rk4_step(s, a), calls, args.repeats)
+        rows.append(
+            {
+                "batch": batch,
+                "numpy_steps_per_s": batch / t_np,
+                "torch_steps_per_s": batch / t_t,
+                "numpy_us": t_np * 1e6,
+                "torch_us": t_t * 1e6,
+            }
+        )
     s1, a1 = rng.normal(size=6), rng.normal(size=2)
     single_us = _median_seconds(lambda: rk4_step(s1, a1), 20000, args.repeats) * 1e6
 
-    print(f"{'batch':>6} {'numpy fish-steps/s':>20} {'torch fish-steps/s':>20} "
-          f"{'numpy us/call':>14} {'torch us/call':>14}")
+    print(
+        f"{'batch':>6} {'numpy fish-steps/s':>20} {'torch fish-steps/s':>20} "
+        f"{'numpy us/call':>14} {'torch us/call':>14}"
+    )
     for r in rows:
-        print(f"{r['batch']:>6} {r['numpy_steps_per_s']:>20.3e} {r['torch_steps_per_s']:>20.3e} "
-              f"{r['numpy_us']:>14.1f} {r['torch_us']:>14.1f}")
+        print(
+            f"{r['batch']:>6} {r['numpy_steps_per_s']:>20.3e} {r['torch_steps_per_s']:>20.3e} "
+            f"{r['numpy_us']:>14.1f} {r['torch_us']:>14.1f}"
+        )
     print(f"single fish (1-D numpy -> float path): {single_us:.2f} us per step")
     goal = rows[-1]["numpy_steps_per_s"] >= 3e6 and single_us <= 20.0
-    print(f"goal (>= 3e6 fish-steps/s at 4096 numpy, <= 20 us single): {'met' if goal else 'NOT met'}")
-    print(json.dumps({
-        "benchmark": "bench_model", "rk4_substeps": 1, "dt_s": 0.1, "repeats": args.repeats,
-        "torch_threads": args.threads, "batches": rows, "single_fish_us": single_us,
-        "goal_met": goal, "machine": machine_info("numpy", "torch"),
-    }))
+    print(
+        f"goal (>= 3e6 fish-steps/s at 4096 numpy, <= 20 us single): {'met' if goal else 'NOT met'}"
+    )
+    print(
+        json.dumps(
+            {
+                "benchmark": "bench_model",
+                "rk4_substeps": 1,
+                "dt_s": 0.1,
+                "repeats": args.repeats,
+                "torch_threads": args.threads,
+                "batches": rows,
+                "single_fish_us": single_us,
+                "goal_met": goal,
+                "machine": machine_info("numpy", "torch"),
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@
 
   <visual>
     <global offwidth="1280" offheight="960" azimuth="-90" elevation="-60"/>
-    <quality shadowsize="0"/>
+    <!-- no shadows, no multisampling: 2-3x faster off-screen rendering on a CPU (llvmpipe) -->
+    <quality shadowsize="0" offsamples="0"/>
     <headlight diffuse="0.5 0.5 0.5" ambient="0.35 0.35 0.35" specular="0 0 0"/>
     <rgba haze="0.15 0.25 0.35 1"/>
   </visual>

@@ -1,0 +1,157 @@
+"""Seed-updates per second: fishmj's PDDPG learner against a textbook PyTorch DDPG loop.
+
+Both do the same DDPG update (batch 256, actor and critic 400/300, Adam, Polyak targets) on the
+same pre-made batches, so only the update is timed. The textbook loop is ``nn.Sequential``
+networks, default Adam, the critic's weights taking gradients in the actor step and a Python
+loop of soft updates, run once per seed for K seeds; fishmj's learner stacks K seeds into batched
+matmuls with fused Adam, foreach soft updates and a frozen critic in the actor step. fp32 and
+bf16 (autocast matmuls, fp32 master weights) for K = 1, 6, 30; medians over timed chunks.
+``--procs 2`` runs the whole measurement in that many processes at once and adds their rates
+(two cores, one thread each). Readable table, then one JSON line.
+
+    python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import multiprocessing as mp
+import os
+import platform
+import statistics
+import time
+
+import torch
+from torch import nn
+
+from fishmj.pddpg.agent import DDPG
+from fishmj.pddpg.config import TrainConfig
+
+HIDDEN = (400, 300)
+BATCH = 256
+
+
+class Textbook:
+    """One seed's DDPG as tutorials write it."""
+
+    def __init__(self, seed: int, bf16: bool, lr: float = 1e-3, gamma: float = 0.9,
+                 tau: float = 0.005):
+        torch.manual_seed(seed)
+        h1, h2 = HIDDEN
+        self.actor = nn.Sequential(nn.Linear(2, h1), nn.ReLU(), nn.Linear(h1, h2), nn.ReLU(),
+                                   nn.Linear(h2, 2), nn.Tanh())
+        self.critic = nn.Sequential(nn.Linear(4, h1), nn.ReLU(), nn.Linear(h1, h2), nn.ReLU(),
+                                    nn.Linear(h2, 1))
+        self.actor_t = copy.deepcopy(self.actor).requires_grad_(False)
+        self.critic_t = copy.deepcopy(self.critic).requires_grad_(False)
+        self.a_opt = torch.optim.Adam(self.actor.parameters(), lr=lr)
+        self.c_opt = torch.optim.Adam(self.critic.parameters(), lr=lr)
+        self.bf16, self.gamma, self.tau = bf16, gamma, tau
+
+    def update(self, b: dict[str, torch.Tensor]) -> None:
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.bf16):
+            with torch.no_grad():
+                q_next = self.critic_t(torch.cat([b["next_obs"], self.actor_t(b["next_obs"])], 1))
+                y = b["reward"] + self.gamma * (1 - b["terminal"]) * q_next.float()
+            q = self.critic(torch.cat([b["obs"], b["act"]], 1)).float()
+            c_loss = nn.functional.mse_loss(q, y)
+        self.c_opt.zero_grad()
+        c_loss.backward()
+        self.c_opt.step()
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.bf16):
+            a_loss = -self.critic(torch.cat([b["obs"], self.actor(b["obs"])], 1)).float().mean()
+        self.a_opt.zero_grad()
+        a_loss.backward()
+        self.a_opt.step()
+        for net, tgt in ((self.actor, self.actor_t), (self.critic, self.critic_t)):
+            for p, pt in zip(net.parameters(), tgt.parameters()):
+                pt.data.mul_(1 - self.tau).add_(self.tau * p.data)
+
+
+def _batch(k: int, g: torch.Generator) -> dict[str, torch.Tensor]:
+    return {"obs": torch.randn(k, BATCH, 2, generator=g) * 5,
+            "act": torch.rand(k, BATCH, 2, generator=g) * 2 - 1,
+            "next_obs": torch.randn(k, BATCH, 2, generator=g) * 5,
+            "reward": -torch.rand(k, BATCH, 1, generator=g) * 5,
+            "terminal": torch.zeros(k, BATCH, 1)}
+
+
+def _rate(step, seeds: int, n: int, chunks: int = 5) -> tuple[float, float]:
+    """Median seed-updates/s of ``step`` (one update of ``seeds`` seeds) over timed chunks, per
+    wall second and per CPU second of this process (the latter is robust to other load on a
+    shared machine when threads = 1)."""
+    step()
+    step()
+    per = max(1, n // chunks)
+    wall, cpu = [], []
+    for _ in range(chunks):
+        t0, c0 = time.perf_counter(), time.process_time()
+        for _ in range(per):
+            step()
+        wall.append(per * seeds / (time.perf_counter() - t0))
+        cpu.append(per * seeds / (time.process_time() - c0))
+    return statistics.median(wall), statistics.median(cpu)
+
+
+def measure(threads: int, updates: int) -> list[dict]:
+    torch.set_num_threads(threads)
+    g = torch.Generator().manual_seed(0)
+    rows = []
+    for k in (1, 6, 30):
+        n = max(10, updates // k)
+        b = _batch(k, g)
+        for bf16 in (False, True):
+            books = [Textbook(s, bf16) for s in range(k)]
+            slices = [{f: t[i] for f, t in b.items()} for i in range(k)]
+
+            def textbook_step(books=books, slices=slices):
+                for agent, s in zip(books, slices):
+                    agent.update(s)
+
+            mine = DDPG(TrainConfig(seeds=list(range(k)), lr=1e-3, bf16=bf16),
+                        [torch.Generator().manual_seed(s) for s in range(k)])
+            base = _rate(textbook_step, k, n)
+            ours = _rate(lambda mine=mine, b=b: mine.update(b), k, n)
+            rows.append({"K": k, "dtype": "bf16" if bf16 else "fp32", "textbook": base[0],
+                         "fishmj": ours[0], "textbook_cpu": base[1], "fishmj_cpu": ours[1]})
+    return rows
+
+
+def _worker(args: tuple[int, int]) -> list[dict]:
+    return measure(*args)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--threads", type=int, default=1, help="torch threads per process")
+    ap.add_argument("--procs", type=int, default=1, help="processes measured at once")
+    ap.add_argument("--updates", type=int, default=240, help="timed seed-updates per cell")
+    a = ap.parse_args()
+    if a.procs == 1:
+        results = [measure(a.threads, a.updates)]
+    else:
+        with mp.get_context("spawn").Pool(a.procs) as pool:
+            results = pool.map(_worker, [(a.threads, a.updates)] * a.procs)
+    keys = ("textbook", "fishmj", "textbook_cpu", "fishmj_cpu")
+    rows = [{**r, **{key: sum(res[i][key] for res in results) for key in keys}}
+            for i, r in enumerate(results[0])]
+    print("seed-updates/s per wall second (and per CPU second of the measuring processes)")
+    print(f"{'K':>3} {'dtype':>5} {'textbook':>9} {'fishmj':>8} {'ratio':>6}   "
+          f"{'textbook_cpu':>12} {'fishmj_cpu':>10} {'ratio':>6}")
+    for r in rows:
+        r["ratio"] = r["fishmj"] / r["textbook"]
+        r["ratio_cpu"] = r["fishmj_cpu"] / r["textbook_cpu"]
+        print(f"{r['K']:>3} {r['dtype']:>5} {r['textbook']:>9.1f} {r['fishmj']:>8.1f} "
+              f"{r['ratio']:>6.2f}   {r['textbook_cpu']:>12.1f} {r['fishmj_cpu']:>10.1f} "
+              f"{r['ratio_cpu']:>6.2f}")
+    machine = {"cpu": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
+               "threads": a.threads, "procs": a.procs, "torch": torch.__version__,
+               "load_avg_1m": os.getloadavg()[0]}
+    print(json.dumps({"unit": "seed-updates/s", "batch": BATCH, "hidden": HIDDEN,
+                      "rows": rows, "machine": machine}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,48 @@
+"""A short real EGL video: frame count, frames not blank, trails drawn, via the CLI too."""
+
+import imageio_ffmpeg
+import numpy as np
+
+from fishmj import suite
+from fishmj.cli import main
+from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.video import VideoRecorder
+
+
+def _read(path):
+    gen = imageio_ffmpeg.read_frames(str(path))
+    meta = next(gen)
+    w, h = meta["size"]
+    return [np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in gen]
+
+
+def test_short_school_video(tmp_path):
+    env = suite.load("school", "square", task_kwargs={"random": 0, "time_limit": 2.0})
+    rec = VideoRecorder(width=320, height=240)
+    ep = run_episode(env, ControllerPolicy(env.task, ["los", "los", "los"]), on_step=rec)
+    path = rec.write(tmp_path / "square.mp4")
+    frames = _read(path)
+    assert len(frames) == len(ep.t) == 21
+    assert all(f.shape == (240, 320, 3) and f.std() > 5.0 for f in frames)
+    # the fish moved and left a trail: the last frame differs from the first
+    assert np.abs(frames[-1].astype(int) - frames[0].astype(int)).mean() > 0.1
+
+
+def test_render_command(tmp_path, capsys):
+    out = tmp_path / "cruise.mp4"
+    assert (
+        main(
+            [
+                "render",
+                "fish/cruise_paper",
+                "--controller",
+                "los",
+                "--plant",
+                "analytic",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert len(_read(out)) > 10
