@@ -10,6 +10,15 @@ problem smooth and, with Q_phi = 0.2 against Q_xy = 50, only steers the early tu
 near the current heading makes the fish turn the short way round and keeps phi unbounded, as the
 analytic plant integrates it.
 
+Moving targets. A follower's eq (1) target moves with the leader; the paper treats every
+instant as setpoint stabilisation (``target_motion="static"``, the default). With
+``"constant-velocity"`` the controller estimates the target's velocity from its last two positions
+(a jump larger than ``jump_distance`` — a waypoint switch — resets it to zero) and references
+stage k to where the target will be after k steps. For a fixed target both modes are the same.
+Measured on ``school/square`` (analytic plant, LOS leader) it shortened the follow distance
+(0.38 -> 0.29 m) but, by catching the target and circling it, raised the phi_sg error of the
+mirrored follower from 12 to 46 deg RMSE, so it is not the default.
+
 At a fixed target the fish, which cannot swim backwards or sideways, spirals in and ends
 turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
 vehicle to a point); the fix-point test bounds that distance.
@@ -30,6 +39,7 @@ import numpy as np
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.nmpc_problem import OCPConfig, make_solver
 from fishmj.dynamics import STATE_DIM
+from fishmj.errors import InputError
 from fishmj.geometry import wrap_angle
 from fishmj.paper import paper
 from fishmj.params import TABLE1, FishParams
@@ -78,6 +88,8 @@ class NMPCController(Controller):
         rescue: str | None = "ipopt",
         substeps: int = 1,
         jit: bool = False,
+        target_motion: str = "static",
+        jump_distance: float = 0.5,
     ):
         super().__init__(role, params, dt)
         self.config = OCPConfig(
@@ -85,6 +97,11 @@ class NMPCController(Controller):
             tuple(map(float, K)), tuple(self.low.tolist()), tuple(self.high.tolist()),
             int(substeps),
         )
+        if target_motion not in ("static", "constant-velocity"):
+            raise InputError(
+                f"target_motion={target_motion!r}: expected 'static' or 'constant-velocity'"
+            )
+        self.target_motion, self.jump_distance = target_motion, float(jump_distance)
         self.solver_name = solver
         self.rescue = None if rescue == solver else rescue
         self._solver = make_solver(self.config, solver, max_iter, bool(jit))
@@ -98,6 +115,7 @@ class NMPCController(Controller):
         self._lam_x = np.zeros(self.config.n_w)
         self._lam_g = np.zeros(STATE_DIM * (self.config.horizon + 1))
         self._stale = 0  # steps since the last successful solve
+        self._prev_target: np.ndarray | None = None
 
     def predicted(self) -> tuple[np.ndarray, np.ndarray]:
         """The warm start for the next step: predicted states (T+1, 6) and actions (T, 2)."""
@@ -115,7 +133,8 @@ class NMPCController(Controller):
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         w0 = self._initial_guess(state)
-        p = np.concatenate([state, target, [heading_reference(state, target)]])
+        p = np.concatenate([state, target, self._target_velocity(target),
+                            [heading_reference(state, target)]])
         sol, why, self._last_iterations = self._solve(self._solver, w0, p)
         if sol is None and self.rescue is not None:
             log.info("nmpc %s solve failed (%s); re-solving with %s", self.solver_name, why,
@@ -159,6 +178,14 @@ class NMPCController(Controller):
         if not np.all(np.isfinite(np.asarray(sol["x"]))):
             return None, "nonfinite-solution", iters
         return sol, "ok", iters
+
+    def _target_velocity(self, target: np.ndarray) -> np.ndarray:
+        """Finite-difference velocity of the target (zero when static, first or jumped)."""
+        prev, self._prev_target = self._prev_target, target.copy()
+        if self.target_motion == "static" or prev is None:
+            return np.zeros(2)
+        step = target - prev
+        return np.zeros(2) if np.hypot(*step) > self.jump_distance else step / self.dt
 
     def _initial_guess(self, state: np.ndarray) -> np.ndarray:
         """The shifted previous solution, its headings moved by whole turns onto the measured

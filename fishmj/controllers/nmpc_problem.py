@@ -13,7 +13,9 @@ becomes the sum over the grid of eq (15), plus the terminal penalty eq (16):
     e_k = (x_k - x_g, y_k - y_g, phi_k - phi_d)
 
 Decision vector ``w = (s_0, a_0, s_1, a_1, ..., s_T)`` (stage-interleaved, which keeps the KKT
-matrix banded for the sparse QP solver); parameters ``p = (s_measured (6), target (2), phi_d)``.
+matrix banded for the sparse QP solver); parameters
+``p = (s_measured (6), target (2), target velocity (2), phi_d)``: the position reference of stage
+k is ``target + k dt velocity`` (a velocity of zero is the paper's setpoint stabilisation).
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from fishmj.dynamics import ACTION_DIM, STATE_DIM, rk4_step
 from fishmj.errors import InputError
 from fishmj.params import FishParams
 
-N_PARAMS = STATE_DIM + 3  # measured state, target (x, y), heading reference
+N_PARAMS = STATE_DIM + 5  # measured state, target (x, y), its velocity, heading reference
 
 
 @dataclass(frozen=True)
@@ -80,16 +82,16 @@ def build_nlp(cfg: OCPConfig) -> dict[str, ca.SX]:
     xi, ui = cfg.layout()
     s = [w[idx.tolist()] for idx in xi]
     a = [w[idx.tolist()] for idx in ui]
-    ref = ca.vertcat(p[STATE_DIM], p[STATE_DIM + 1], p[STATE_DIM + 2])
+    target, velocity, phi_d = p[STATE_DIM:STATE_DIM + 2], p[STATE_DIM + 2:STATE_DIM + 4], p[-1]
     Q, R, K = (ca.diag(ca.DM(v)) for v in (cfg.Q, cfg.R, cfg.K))
 
-    def err(sk: ca.SX) -> ca.SX:
-        return sk[:3] - ref
+    def err(k: int) -> ca.SX:
+        return s[k][:3] - ca.vertcat(target + (k * cfg.dt) * velocity, phi_d)
 
-    f = err(s[-1]).T @ K @ err(s[-1])
+    f = err(cfg.horizon).T @ K @ err(cfg.horizon)
     gaps = [s[0] - p[:STATE_DIM]]
     for k in range(cfg.horizon):
-        f += err(s[k]).T @ Q @ err(s[k]) + a[k].T @ R @ a[k]
+        f += err(k).T @ Q @ err(k) + a[k].T @ R @ a[k]
         gaps.append(s[k + 1] - rk4_step(s[k], a[k], cfg.params, cfg.dt, cfg.substeps))
     return {"x": w, "p": p, "f": f, "g": ca.vertcat(*gaps)}
 
