@@ -138,3 +138,16 @@ def test_followers_share_one_solver_and_keep_their_own_plans():
         states = plant.step(group.act(states, targets))
     assert np.all(target_error(states, targets)[0] < 0.05)
     assert group.period_times_s().shape == (120,)
+
+
+def test_constant_velocity_target_prediction():
+    """The target velocity estimate is a finite difference, reset by jumps; bad modes raise."""
+    c = NMPCController(target_motion="constant-velocity")
+    state = np.array([1.0, 1.0, 0.0, 0.2, 0.0, 0.0])
+    c.act(state, np.array([3.0, 1.0]))
+    np.testing.assert_allclose(c._target_velocity(np.array([3.02, 1.01])), [0.2, 0.1])
+    np.testing.assert_allclose(c._target_velocity(np.array([6.0, 6.0])), [0.0, 0.0])
+    a = c.act(state, np.array([6.03, 6.0]))
+    assert np.all(np.isfinite(a))
+    with pytest.raises(InputError, match="target_motion"):
+        NMPCController(target_motion="psychic")
