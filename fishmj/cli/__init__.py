@@ -1,8 +1,10 @@
 """The ``fishmj`` command: one sub-command per module in this package.
 
-Every module here that defines ``add_parser(subparsers)`` is a sub-command; it adds its parser
-with ``func`` set (see ``common.add_command``). User errors (``InputError``) exit with status 2
-and one stderr line.
+Every module here that defines ``add_parser(subparsers)`` is a sub-command named after the
+module; it adds its parser with ``func`` set (see ``common.add_command``). Only the module of
+the command being run is imported (``fishmj --help`` imports them all), so a command pays for
+the libraries it uses and no others. User errors (``InputError``) exit with status 2 and one
+stderr line.
 """
 
 from __future__ import annotations
@@ -15,29 +17,29 @@ import sys
 from fishmj.errors import InputError
 
 
-def _command_modules() -> list:
-    mods = [
-        importlib.import_module(f"{__name__}.{m.name}")
-        for m in pkgutil.iter_modules(__path__)
-        if not m.name.startswith("_")
-    ]
-    return [m for m in mods if hasattr(m, "add_parser")]
+def command_names() -> list[str]:
+    """Names of the sub-command modules (commands are named after their module)."""
+    return [m.name for m in pkgutil.iter_modules(__path__)
+            if not m.name.startswith("_") and m.name != "common"]
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser with every sub-command, or only ``only`` when it names one."""
     parser = argparse.ArgumentParser(
         prog="fishmj",
         description="Robotic-fish target following and schooling: models, tasks, controllers.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in _command_modules():
-        module.add_parser(sub)
+    names = [only] if only in command_names() else command_names()
+    for name in names:
+        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    parser = build_parser(argv[0] if argv else None)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
