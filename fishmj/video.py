@@ -41,6 +41,7 @@ class VideoRecorder:
         height: int = 480,
         trail_every: int = 2,
         trail_max: int = 300,
+        progress=None,
     ):
         if width < 16 or height < 16:
             raise InputError(f"video size {width}x{height}: expected at least 16x16 pixels")
@@ -48,7 +49,9 @@ class VideoRecorder:
         self.trail_every, self.trail_max = int(trail_every), int(trail_max)
         self.frames: list[np.ndarray] = []
         self._trail: list[np.ndarray] = []  # (n_fish, 3) positions
+        self.progress = progress  # e.g. a tqdm bar, advanced once per frame
         self._calls = 0
+        self.progress = progress  # e.g. a tqdm bar, advanced once per frame
 
     def _add_trails(self, physics, scene) -> None:
         """Append one line segment per fish between consecutive trail points."""
@@ -80,6 +83,8 @@ class VideoRecorder:
         self.frames.append(
             _stamp(frame, f"t = {physics.plant.time:5.1f} s  [{physics.plant_name}]")
         )
+        if self.progress is not None:
+            self.progress.update(1)
 
     def write(self, path: str | Path, fps: float = 10.0) -> Path:
         """Encode the frames as H.264 MP4 at ``fps`` (10 = real time at the 0.1 s period)."""

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from tqdm import tqdm
+
 from fishmj import suite
 from fishmj.cli.common import add_command, print_json
 from fishmj.controllers import CONTROLLERS
@@ -16,17 +18,22 @@ from fishmj.video import VideoRecorder
 DEFAULT_CONTROLLER = "los"
 
 
-def add_parser(sub) -> None:
-    p = add_command(sub, "run", "run a suite task with controllers and print its metrics", run)
+def add_task_arguments(p, controller: str = DEFAULT_CONTROLLER) -> None:
+    """Task, controller and plant options shared by ``run`` and ``render``."""
     p.add_argument("task", help=f"DOMAIN/TASK, one of {', '.join(suite.task_names())}")
     p.add_argument(
         "--controller",
-        default=DEFAULT_CONTROLLER,
+        default=controller,
         help=f"every agent-driven fish: one of {', '.join([*CONTROLLERS, RANDOM])}",
     )
     p.add_argument("--leader", default=None, help="school tasks: the leader's controller")
     p.add_argument("--followers", default=None, help="school tasks: C1,C2,... per follower")
     p.add_argument("--plant", default="mujoco", help=f"one of {', '.join(PLANTS)}")
+
+
+def add_parser(sub) -> None:
+    p = add_command(sub, "run", "run a suite task with controllers and print its metrics", run)
+    add_task_arguments(p)
     p.add_argument("--episodes", type=int, default=1)
     p.add_argument("--seed", type=int, default=0, help="seed of the first episode (+1 each)")
     p.add_argument("--video", default=None, help="MP4 path: record the first episode (top view)")
@@ -67,8 +74,14 @@ def run_task(
     for k in range(episodes):
         env = suite.load_name(task, task_kwargs={"plant": plant, "random": seed + k, **extra})
         policy = ControllerPolicy(env.task, names, seed=seed + k)
-        recorder = VideoRecorder() if (video and k == 0) else None
+        recorder = None
+        if video and k == 0:
+            bar = tqdm(total=getattr(env, "_step_limit", None), desc="render", unit="frame",
+                       file=sys.stderr, leave=False)
+            recorder = VideoRecorder(progress=bar)
         ep = run_episode(env, policy, on_step=recorder)
+        if recorder is not None:
+            recorder.progress.close()
         per_episode.append(episode_metrics(env.task, ep))
         if recorder is not None:
             print(f"video: {recorder.write(video)}", file=sys.stderr)
