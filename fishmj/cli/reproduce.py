@@ -66,7 +66,8 @@ def run(args) -> int:
     training, figs = _training_curves(args, out)
     n_ps = list(_P["np_ablation"])
     by_plant: dict = {}
-    steps = [(p, what) for p in plants for what in ("fix_point", "circle", "square")]
+    steps = [(p, what) for p in plants
+             for what in ("fix_point", "circle", *(f"square_{f}" for f in experiments.EQ1_FORMS))]
     for plant, what in tqdm(steps, desc="reproduce", file=sys.stderr):
         r = by_plant.setdefault(plant, {})
         if what == "fix_point":
@@ -77,9 +78,11 @@ def run(args) -> int:
             ep, r["circle"] = experiments.circle(plant, args.seed)
             figs += figures.circle(ep, out, plant)
         else:
-            eps = {f: experiments.square(plant, f, args.seed) for f in experiments.SQUARE_FOLLOWERS}
-            r["square"] = {f: m for f, (_, m) in eps.items()}
-            figs += figures.square({f: e for f, (e, _) in eps.items()}, out, plant)
+            form = what.removeprefix("square_")
+            eps = {f: experiments.square(plant, f, args.seed, form)
+                   for f in experiments.SQUARE_FOLLOWERS}
+            r[what] = {f: m for f, (_, m) in eps.items()}
+            figs += figures.square({f: e for f, (e, _) in eps.items()}, out, f"{plant}_{form}")
     results = {
         "command": f"fishmj reproduce{' --quick' if args.quick else ''} --plants {args.plants} "
         f"--seed {args.seed}",
@@ -94,9 +97,11 @@ def run(args) -> int:
         "Circle (Figs 7-8): fish/circle, centre (4, 4), r = 2 m, 200 points, switch 0.3 m; start "
         "near (6, 3) heading north; steady distance = mean d_sg over t >= 10 s.",
         "Square (Figs 9-11): school/square with one follower at d_f = 0.5 m, phi_f = 135 deg "
-        "(eq 1 in its rigid-offset form), behind the shipped PDDPG leader; one mission per "
-        "follower controller (PDDPG, NMPC, the event-triggered selector); RMSE/MAE of phi_sg over "
-        "t in [10 s, 20 s] as in Sec. 4.2.3.",
+        "behind the shipped PDDPG leader; one mission per follower controller (PDDPG, NMPC, the "
+        "event-triggered selector) and per eq (1) form: 'rigid' (phi_l + phi_f, fishmj's default, "
+        "the follower keeps its place beside the leader) and 'printed' (phi_f - phi_l as the "
+        "paper prints it, the offset mirrors at every turn so the follower crosses sides and "
+        "swims farther); RMSE/MAE of phi_sg over t in [10 s, 20 s] as in Sec. 4.2.3.",
         "The paper's figures come from its own simulation of eqs 2-7; 'analytic' is that model, "
         "'mujoco' the calibrated MuJoCo fish (a different plant; see models/README.md).",
         "Training curves (Figs 3-4): " + ("stored sweep logs in policies/sweep/ (see "

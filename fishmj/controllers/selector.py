@@ -9,8 +9,12 @@
   the fish uses ``secondary`` for the next ``hold`` steps. Both controllers see every step, so
   warm starts and PDDPG's d_max stay current whichever one acts.
 
-Default pairing: NMPC as primary (it reaches the moving target fastest) and PDDPG, whose
-predictive training suppresses overshoot (Sec. 4.2.3), as the secondary for predicted turns.
+Default pairing: PDDPG as primary and NMPC, which plans through the turn with the model, as
+the secondary when holding PDDPG's action is predicted to overshoot. On ``school/square`` (one
+135 deg follower behind a PDDPG leader, seed 0) this beat both pure strategies in 3 of the 4
+plant x eq (1) form cases (phi_sg RMSE 34.5 vs 52.0 / 40.9 deg on the analytic plant, rigid
+form; 9.6 vs 11.2 / 31.6 deg on ``mujoco``, printed form) and lost on ``mujoco`` with the rigid
+form (57.0 vs 39.3 / 53.0); ``fishmj reproduce`` reports it beside both.
 """
 
 from __future__ import annotations
@@ -31,8 +35,8 @@ class SelectorController(Controller):
     def __init__(
         self,
         role: Role = "follower",
-        primary: str = "nmpc",
-        secondary: str = "pddpg",
+        primary: str = "pddpg",
+        secondary: str = "nmpc",
         rule: str = "event",
         use_secondary: bool = False,
         horizon: int = 5,

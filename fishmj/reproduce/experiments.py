@@ -4,7 +4,8 @@ Choices stated (the paper does not print them): the fix-point case is ``fish/cru
 (start (2, 2), yaw -100 deg, target (6, 6)); the circle is ``fish/circle`` (start near (6, 3)
 heading north); the square school runs one follower at the paper's d_f = 0.5 m, phi_f = 135 deg
 per mission, once with a PDDPG follower and once with an NMPC follower (and once with the
-event-triggered selector), always behind a PDDPG leader. Every run uses seed ``seed`` so the
+event-triggered selector), always behind a PDDPG leader, with eq (1) in both forms (the
+printed one is how the paper's numbers are best matched, see the report). Every run uses seed ``seed`` so the
 start jitter is the same for each controller.
 """
 
@@ -51,7 +52,12 @@ def circle(plant: str, seed: int = 0) -> tuple[Episode, dict]:
 SQUARE_FOLLOWERS = ("pddpg", "nmpc", "selector")
 
 
-def square(plant: str, follower: str, seed: int = 0) -> tuple[Episode, dict]:
-    """Figs 9-11: PDDPG leader on the square, one follower (d_f 0.5 m, phi_f 135 deg)."""
+EQ1_FORMS = ("rigid", "printed")
+
+
+def square(plant: str, follower: str, seed: int = 0, eq1_form: str = "rigid"
+           ) -> tuple[Episode, dict]:
+    """Figs 9-11: PDDPG leader on the square, one follower (d_f 0.5 m, phi_f 135 deg), eq (1)
+    in its rigid-offset (default) or printed form."""
     return _episode("school/square", ["pddpg", make_controller(follower, role="follower")],
-                    plant, seed, n_followers=1)
+                    plant, seed, n_followers=1, eq1_form=eq1_form)

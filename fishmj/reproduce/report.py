@@ -31,12 +31,18 @@ def comparison_rows(results: dict) -> list[tuple[str, object, dict]]:
 
     rows.append(("circle steady following distance (m)", ref["circle_steady_distance"],
                  per_plant(lambda r: r["circle"]["steady_distance_m"])))
-    for c in ("pddpg", "nmpc", "selector"):
-        for key, label, ref_key in (("path_length_m", "follower path (m)", "follower_path"),
-                                    ("phi_rmse_deg", "phi_sg RMSE 10-20 s (deg)", "phi_rmse_deg"),
-                                    ("phi_mae_deg", "phi_sg MAE 10-20 s (deg)", "phi_mae_deg")):
-            rows.append((f"square {label}, {c}", ref.get(f"square_{ref_key}_{c}"),
-                         per_plant(lambda r, c=c, k=key: r["square"][c]["followers"][0][k])))
+    for form in ("rigid", "printed"):
+        for c in ("pddpg", "nmpc", "selector"):
+            for key, label, ref_key in (
+                ("path_length_m", "follower path (m)", "follower_path"),
+                ("phi_rmse_deg", "phi_sg RMSE 10-20 s (deg)", "phi_rmse_deg"),
+                ("phi_mae_deg", "phi_sg MAE 10-20 s (deg)", "phi_mae_deg"),
+            ):
+                rows.append((
+                    f"square ({form} eq 1) {label}, {c}", ref.get(f"square_{ref_key}_{c}"),
+                    per_plant(lambda r, c=c, k=key, f=form:
+                              r[f"square_{f}"][c]["followers"][0][k]),
+                ))
     for n_p in results.get("n_ps", []):
         rows.append((f"fix-point overshoot, N_p = {n_p} (m / deg)", None,
                      per_plant(lambda r, n=n_p: "{:.2f} / {:.1f}".format(
