@@ -5,8 +5,8 @@ Choices stated (the paper does not print them): the fix-point case is ``fish/cru
 heading north); the square school runs one follower at the paper's d_f = 0.5 m, phi_f = 135 deg
 per mission, once with a PDDPG follower and once with an NMPC follower (and once with the
 event-triggered selector), always behind a PDDPG leader, with eq (1) in both forms (the
-printed one is how the paper's numbers are best matched, see the report). Every run uses seed ``seed`` so the
-start jitter is the same for each controller.
+printed one is how the paper's numbers are best matched, see the report). Every run uses seed
+``seed`` so the start jitter is the same for each controller.
 """
 
 from __future__ import annotations

@@ -1,0 +1,50 @@
+"""``fishmj eval``: every BENCHMARKING task x controller x seed, scores with IQM and 95 % CIs."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from fishmj.cli.common import add_command, print_json
+from fishmj.errors import InputError
+from fishmj.plants import PLANTS
+from fishmj.studies import evaluate
+from fishmj.studies.cells import check_controller
+from fishmj.studies.grid import jsonable
+from fishmj.studies.options import add_grid_arguments, check_seeds, parse_list
+
+
+def add_parser(sub) -> None:
+    p = add_command(sub, "eval", "suite-style evaluation: every benchmarking task x controller x "
+                    "seed, normalised scores, IQM and probability of improvement with 95 percent "
+                    "stratified-bootstrap CIs, performance profiles", run)
+    p.add_argument("--controllers", default="pddpg,nmpc,los",
+                   help="controller specs (pddpg: the shipped N_p = 5 policy; pddpg@npN[+predict])")
+    p.add_argument("--tasks", default=",".join(evaluate.TASKS), help="DOMAIN/TASK list")
+    p.add_argument("--plant", default="mujoco", help=f"one of {', '.join(PLANTS)}")
+    p.add_argument("--reps", type=int, default=2000, help="bootstrap replicates")
+    p.add_argument("--policies", default=None,
+                   help="folder of PDDPG policies {leader,follower}_npN.npz for pddpg@npN; "
+                        "None: the shipped")
+    add_grid_arguments(p, out="runs/eval", seeds=evaluate.SEEDS)
+
+
+def run(args) -> int:
+    if args.plant not in PLANTS:
+        raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
+    if args.reps < 100:
+        raise InputError(f"--reps {args.reps}: expected >= 100")
+    if args.policies and not Path(args.policies).is_dir():
+        raise InputError(f"--policies {args.policies}: no such folder")
+    s = evaluate.setup(
+        controllers=[check_controller(c, "--controllers")
+             for c in parse_list("--controllers", args.controllers)],
+        quick=args.quick, plant=args.plant, seeds=check_seeds(args.seeds),
+        tasks=parse_list("--tasks", args.tasks, evaluate.TASKS), reps=args.reps,
+        policy_dir=Path(args.policies) if args.policies else None,
+    )
+    report = evaluate.run(s, Path(args.out), args.jobs, args.backend)
+    print(report["table"], file=sys.stderr if args.json else sys.stdout)
+    if args.json:
+        print_json(jsonable(report))
+    return 0

@@ -1,0 +1,94 @@
+"""``fishmj robustness`` and ``fishmj eval`` on tiny grids: every cell in the JSON, PDDPG policies
+found by N_p, a missing policy recorded as an error, user errors exit 2."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from fishmj.cli import main
+from fishmj.pddpg.checkpoint import save_policy
+
+
+@pytest.fixture(scope="module")
+def policies(tmp_path_factory):
+    """Untrained N_p = 3 policies of both roles (the format of ``fishmj train``)."""
+    folder = tmp_path_factory.mktemp("policies")
+    gen = torch.Generator().manual_seed(0)
+    for role, half, d_max in (("leader", 3.0, float("nan")), ("follower", 4.0, 6.0)):
+        layers = [torch.randn(2, 8, generator=gen), torch.zeros(8),
+                  torch.randn(8, 2, generator=gen), torch.zeros(2)]
+        save_policy(folder / f"{role}_np3.npz", layers,
+                    {"role": role, "n_p": 3, "thrust_half_range": half, "moment_limit": 6.0,
+                     "d_max": d_max, "yaw_rate_threshold_deg_s": 30.0})
+    return folder
+
+
+def _json(capsys) -> dict:
+    return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
+    args = ["robustness", "--quick", "--tasks", "fish/cruise", "--axes", "plant,lag",
+            "--controllers", "los,pddpg,pddpg@np8", "--policies", str(policies),
+            "--out", str(tmp_path), "--jobs", "1", "--json"]
+    assert main(args) == 0
+    out = _json(capsys)
+    # pddpg -> the N_p policies of --policies, with and without test-time prediction
+    assert out["controllers"] == ["los", "pddpg@np3", "pddpg@np3+predict", "pddpg@np8"]
+    # conditions: exact, mujoco (= lag 0), lag 0.15, lag 0.3 -> 4 plants x 4 controllers
+    assert out["n_cells"] == len(out["cells"]) == 16
+    assert out["n_errors"] == 4 and "pddpg@np8" in out["errors"]
+    assert "no such policy file" in out["errors"]["pddpg@np8"]
+    ran = [c for c in out["cells"] if c["error"] is None]
+    assert all(0 <= c["score"] <= 1000 for c in ran) and len(ran) == 12
+    assert [(r["n_p"], r["predict_at_test"]) for r in out["n_p"]] == [(3, False), (3, True)]
+    assert len(out["findings"]) == 3
+    for f in out["files"].values():
+        assert (tmp_path / f.split("/")[-1]).stat().st_size > 1000
+    assert main(args) == 0  # a rerun: the finished cells come from cells.jsonl
+    again = _json(capsys)
+    lines = (tmp_path / "cells.jsonl").read_text().splitlines()
+    assert len(lines) == 16 + 4  # only the 4 failed cells were tried again
+    assert [c.get("score") for c in again["cells"]] == [c.get("score") for c in out["cells"]]
+
+
+def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies):
+    assert main(["eval", "--tasks", "fish/cruise,school/follow", "--controllers",
+                 "los,pddpg@np3", "--policies", str(policies), "--seeds", "2", "--reps", "200",
+                 "--out", str(tmp_path), "--jobs", "2", "--json"]) == 0
+    out = _json(capsys)
+    assert out["n_cells"] == len(out["cells"]) == 2 * 2 * 2 and out["n_errors"] == 0
+    assert set(out["aggregate"]) == {"los", "pddpg@np3"}
+    for a in out["aggregate"].values():
+        assert a["iqm"]["ci_low"] <= a["iqm"]["value"] <= a["iqm"]["ci_high"]
+    poi = {(p["x"], p["y"]): p["value"] for p in out["probability_of_improvement"]}
+    assert poi[("los", "pddpg@np3")] + poi[("pddpg@np3", "los")] == pytest.approx(1.0)
+    los = sorted(c["score"] for c in out["cells"] if c["controller"] == "los")
+    assert out["aggregate"]["los"]["mean"]["value"] == pytest.approx(np.mean(los))
+    assert (tmp_path / "performance_profile.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("args, name", [
+    (["robustness", "--controllers", "los,foo"], "--controllers 'foo'"),
+    (["robustness", "--tasks", "fish/nope"], "--tasks"),
+    (["robustness", "--axes", "plant,size"], "--axes"),
+    (["robustness", "--seeds", "0"], "--seeds"),
+    (["eval", "--backend", "dask", "--tasks", "fish/cruise", "--controllers", "los"],
+     "--backend"),
+    (["eval", "--plant", "pond"], "--plant"),
+])
+def test_bad_input_exits_2_naming_the_argument(tmp_path, capsys, args, name):
+    assert main([*args, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and name in err[0]
+
+
+def test_headline_metric_reads_json_nulls():
+    from fishmj.studies.report import headline
+
+    school = {"followers": [{"mean_distance_m": None}, {"mean_distance_m": 0.5}]}
+    assert headline(school) == ("follower_distance_m", 0.5)
+    name, value = headline({"steady_distance_m": None})
+    assert name == "steady_distance_m" and np.isnan(value)
