@@ -16,8 +16,10 @@ from __future__ import annotations
 
 import collections
 import math
+from collections.abc import Callable
 
 import numpy as np
+from dm_control.rl import control
 from dm_control.suite import base
 from dm_control.utils import rewards
 from dm_env import specs
@@ -29,6 +31,7 @@ from fishmj.geometry import target_error
 from fishmj.suite.physics import FishPhysics
 
 POOL_SIZE = 8.0  # m: the paper's coordinates run 0-8 m (Sec. 4.2)
+CONTROL_PERIOD = 0.1  # s, Sec. 4
 
 
 def check_positive(name: str, value: float) -> float:
@@ -127,6 +130,11 @@ class TargetTask(base.Task):
         return np.maximum(d, 1e-3)
 
     # ----- dm_control Task ------------------------------------------------------------
+    @property
+    def n_fish(self) -> int:
+        """Fish in the scene (the controlled ones, unless a subclass scripts others)."""
+        return len(self.controlled)
+
     @property
     def n_controlled(self) -> int:
         return len(self.controlled)
@@ -230,3 +238,31 @@ class TargetTask(base.Task):
         if self.outside_pool(physics) or self._mission_over(physics):
             return 0.0
         return None
+
+
+def make_environment(
+    task: TargetTask, time_limit: float, plant: str, plant_kwargs: dict | None,
+    environment_kwargs: dict | None,
+) -> control.Environment:
+    """The dm_control Environment of ``task`` on ``plant``, one marker per fish."""
+    physics = FishPhysics.for_plant(
+        plant, n_fish=task.n_fish, n_markers=task.n_fish, plant_kwargs=plant_kwargs
+    )
+    return control.Environment(
+        physics, task, time_limit=time_limit, control_timestep=CONTROL_PERIOD,
+        **(environment_kwargs or {}),
+    )
+
+
+def task_factory(name: str, build: Callable[..., TargetTask], time_limit: float, doc: str):
+    """A suite factory ``name(time_limit, random, plant, plant_kwargs, environment_kwargs,
+    **task_kwargs)`` whose task is ``build(random=random, **task_kwargs)``."""
+
+    def factory(time_limit=time_limit, random=None, plant="analytic", plant_kwargs=None,
+                environment_kwargs=None, **task_kwargs):
+        return make_environment(build(random=random, **task_kwargs), time_limit, plant,
+                                plant_kwargs, environment_kwargs)
+
+    factory.__name__ = factory.__qualname__ = name
+    factory.__doc__ = doc
+    return factory

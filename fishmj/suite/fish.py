@@ -15,28 +15,15 @@ Tasks (choices the paper leaves open are named arguments, defaults stated here):
 from __future__ import annotations
 
 import numpy as np
-from dm_control.rl import control
 from dm_control.utils import containers
 
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.paper import paper
-from fishmj.suite.common import TargetTask, WaypointTracker, check_positive
+from fishmj.suite.common import TargetTask, WaypointTracker, check_positive, task_factory
 from fishmj.suite.physics import FishPhysics
 
 SUITE = containers.TaggedTasks()
-CONTROL_PERIOD = 0.1
-
-
-def _environment(task, time_limit, plant, plant_kwargs, environment_kwargs, n_markers=1):
-    physics = FishPhysics.for_plant(plant, n_fish=1, n_markers=n_markers, plant_kwargs=plant_kwargs)
-    return control.Environment(
-        physics,
-        task,
-        time_limit=time_limit,
-        control_timestep=CONTROL_PERIOD,
-        **(environment_kwargs or {}),
-    )
 
 
 class Cruise(TargetTask):
@@ -133,61 +120,24 @@ class Circle(TargetTask):
         return self.tracker.done
 
 
-@SUITE.add("benchmarking")
-def cruise(
-    time_limit=30.0,
-    random=None,
-    plant="analytic",
-    plant_kwargs=None,
-    environment_kwargs=None,
-    **task_kwargs,
-):
-    """Random start and target in the pool; success within 0.3 m."""
-    return _environment(
-        Cruise(random=random, **task_kwargs), time_limit, plant, plant_kwargs, environment_kwargs
-    )
-
-
-@SUITE.add("benchmarking", "paper")
-def cruise_paper(
-    time_limit=30.0,
-    random=None,
-    plant="analytic",
-    plant_kwargs=None,
-    environment_kwargs=None,
-    **task_kwargs,
-):
-    """Sec. 4.2.1: start yaw -100 deg, start (2, 2), target (6, 6)."""
+def _paper_cruise(random=None, **kwargs) -> Cruise:
     yaw = np.deg2rad(paper()["scenarios"]["fix_point"]["initial_yaw_deg"])
-    kwargs = (
-        dict(start=(2.0, 2.0, yaw), target=(6.0, 6.0), start_jitter=(0.05, np.deg2rad(1.0)))
-        | task_kwargs
-    )
-    return _environment(
-        Cruise(random=random, **kwargs), time_limit, plant, plant_kwargs, environment_kwargs
-    )
+    defaults = dict(start=(2.0, 2.0, yaw), target=(6.0, 6.0), start_jitter=(0.05, np.deg2rad(1.0)))
+    return Cruise(random=random, **(defaults | kwargs))
 
 
-@SUITE.add("benchmarking", "paper")
-def circle(
-    time_limit=45.0,
-    random=None,
-    plant="analytic",
-    plant_kwargs=None,
-    environment_kwargs=None,
-    **task_kwargs,
-):
-    """Sec. 4.2.2: the circle centre (4, 4), radius 2, 200 points, switch 0.3 m."""
+def _paper_circle(random=None, **kwargs) -> Circle:
     c = paper()["scenarios"]["circle"]
-    kwargs = (
-        dict(
-            center=tuple(c["center"]),
-            radius=c["radius"],
-            points=c["points"],
-            switch_distance=c["switch_distance"],
-        )
-        | task_kwargs
-    )
-    return _environment(
-        Circle(random=random, **kwargs), time_limit, plant, plant_kwargs, environment_kwargs
-    )
+    defaults = dict(center=tuple(c["center"]), radius=c["radius"], points=c["points"],
+                    switch_distance=c["switch_distance"])
+    return Circle(random=random, **(defaults | kwargs))
+
+
+cruise = SUITE.add("benchmarking")(task_factory(
+    "cruise", Cruise, 30.0, "Random start and target in the pool; success within 0.3 m."))
+cruise_paper = SUITE.add("benchmarking", "paper")(task_factory(
+    "cruise_paper", _paper_cruise, 30.0,
+    "Sec. 4.2.1: start yaw -100 deg, start (2, 2), target (6, 6)."))
+circle = SUITE.add("benchmarking", "paper")(task_factory(
+    "circle", _paper_circle, 45.0,
+    "Sec. 4.2.2: the circle centre (4, 4), radius 2, 200 points, switch 0.3 m."))

@@ -15,19 +15,17 @@ agent drives one follower: the task used to train or test a follower alone).
 from __future__ import annotations
 
 import numpy as np
-from dm_control.rl import control
 from dm_control.utils import containers
 
 from fishmj.controllers import Controller, make_controller
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import Eq1Form, follower_targets
-from fishmj.suite.common import TargetTask, WaypointTracker, check_positive
+from fishmj.suite.common import TargetTask, WaypointTracker, check_positive, task_factory
 from fishmj.suite.layouts import Layout, layout_from_dict, load_layout
 from fishmj.suite.physics import FishPhysics
 
 SUITE = containers.TaggedTasks()
-CONTROL_PERIOD = 0.1
 
 
 class School(TargetTask):
@@ -126,55 +124,26 @@ class School(TargetTask):
         return self.tracker.done
 
 
-def _environment(task: School, time_limit, plant, plant_kwargs, environment_kwargs):
-    physics = FishPhysics.for_plant(
-        plant, n_fish=task.n_fish, n_markers=task.n_fish, plant_kwargs=plant_kwargs
-    )
-    return control.Environment(
-        physics,
-        task,
-        time_limit=time_limit,
-        control_timestep=CONTROL_PERIOD,
-        **(environment_kwargs or {}),
-    )
+def _layout_school(layout: str):
+    def build(random=None, **kwargs) -> School:
+        return School(layout=kwargs.pop("layout", layout), random=random, **kwargs)
+
+    return build
 
 
-def _school_factory(layout: str, doc: str):
-    def factory(
-        time_limit=60.0,
-        random=None,
-        plant="analytic",
-        plant_kwargs=None,
-        environment_kwargs=None,
-        **task_kwargs,
-    ):
-        task = School(layout=task_kwargs.pop("layout", layout), random=random, **task_kwargs)
-        return _environment(task, time_limit, plant, plant_kwargs, environment_kwargs)
-
-    factory.__name__ = layout
-    factory.__doc__ = doc
-    return factory
+def _follow_school(random=None, leader_controller="los", **kwargs) -> School:
+    return School(random=random, leader_controller=leader_controller,
+                  **(dict(n_followers=1) | kwargs))
 
 
-square = SUITE.add("benchmarking", "paper")(
-    _school_factory("square", "Sec. 4.2.3: the leader on the square (6,2),(6,6),(2,6),(2,2).")
-)
-triangle = SUITE.add()(_school_factory("triangle", "A triangle patrol (120 deg turns)."))
-zigzag = SUITE.add()(_school_factory("zigzag", "A lawn-mower sweep with two U-turns."))
-
-
-@SUITE.add("benchmarking")
-def follow(
-    time_limit=60.0,
-    random=None,
-    plant="analytic",
-    plant_kwargs=None,
-    environment_kwargs=None,
-    leader_controller="los",
-    **task_kwargs,
-):
-    """The leader is driven by ``leader_controller`` on the square; the agent drives one
-    follower (``n_followers`` = 1 by default)."""
-    kwargs = dict(n_followers=1) | task_kwargs
-    task = School(random=random, leader_controller=leader_controller, **kwargs)
-    return _environment(task, time_limit, plant, plant_kwargs, environment_kwargs)
+square = SUITE.add("benchmarking", "paper")(task_factory(
+    "square", _layout_school("square"), 60.0,
+    "Sec. 4.2.3: the leader on the square (6,2),(6,6),(2,6),(2,2)."))
+triangle = SUITE.add()(task_factory(
+    "triangle", _layout_school("triangle"), 60.0, "A triangle patrol (120 deg turns)."))
+zigzag = SUITE.add()(task_factory(
+    "zigzag", _layout_school("zigzag"), 60.0, "A lawn-mower sweep with two U-turns."))
+follow = SUITE.add("benchmarking")(task_factory(
+    "follow", _follow_school, 60.0,
+    "The leader is driven by ``leader_controller`` (default los) on the square; the agent "
+    "drives one follower (``n_followers`` = 1 by default)."))
