@@ -34,6 +34,9 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="task seed (start jitter)")
     p.add_argument("--episodes", type=int, default=_P["episodes"],
                    help="full mode: training episodes per sweep run")
+    p.add_argument("--sweep", default=None,
+                   help=f"--quick: read the training curves from this sweep folder "
+                        f"(default {SWEEP_DIR.relative_to(SWEEP_DIR.parents[1])})")
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
 
 
@@ -42,7 +45,7 @@ def _training_curves(args, out: Path) -> tuple[dict, list[str]]:
 
     seeds = list(range(_P["seeds_per_setting"]))
     nps = list(_P["np_ablation"])
-    sweep_dir = SWEEP_DIR if args.quick else out / "sweep"
+    sweep_dir = Path(args.sweep or SWEEP_DIR) if args.quick else out / "sweep"
     jobs = sweep.plan(seeds, nps, sweep_dir)
     if not args.quick:
         sweep.run(jobs, ["--episodes", str(args.episodes)])
