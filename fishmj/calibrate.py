@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import json
 import platform
+import sys
 from pathlib import Path
 
 import mujoco
 import numpy as np
 from scipy.optimize import least_squares
+from tqdm import tqdm
 
 from fishmj.mjcf import CALIBRATION_JSON, FluidCalibration, build_model
 from fishmj.params import PARAM_NAMES, TABLE1, FishParams
@@ -53,13 +55,16 @@ def calibrate(
 ) -> tuple[FluidCalibration, FishParams]:
     """Least-squares fit of the plant's fluid so that its identified parameters match Table 1."""
     x0 = np.log(np.clip(to_vector(initial), LOWER, UPPER))
+    bar = tqdm(desc="calibrate (plant identifications)", unit="id", file=sys.stderr)
 
     def residual(logx: np.ndarray) -> np.ndarray:
         theta = identified(from_vector(np.exp(logx)), seed).as_array()
+        bar.update(1)
         return np.concatenate([np.log(theta / TABLE1.as_array()), REG * (logx - x0)])
 
-    sol = least_squares(residual, x0, bounds=(np.log(LOWER), np.log(UPPER)),
-                        diff_step=1e-3, max_nfev=max_evals, x_scale=1.0)
+    with bar:
+        sol = least_squares(residual, x0, bounds=(np.log(LOWER), np.log(UPPER)),
+                            diff_step=1e-3, max_nfev=max_evals, x_scale=1.0)
     cal = from_vector(np.exp(sol.x))
     return cal, identified(cal, seed)
 
