@@ -20,9 +20,13 @@ from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, Episode, run_episode
 
 
-def leader_policy(n_p: int) -> Path | None:
-    """The leader policy trained with ``n_p`` prediction steps, if shipped."""
-    path = POLICY_DIR / f"leader_np{n_p}.npz"
+SWEEP_POLICIES = POLICY_DIR / "sweep"
+
+
+def leader_policy(n_p: int, folder: Path = SWEEP_POLICIES) -> Path | None:
+    """The N_p-ablation leader policy (seed 0 of the stored sweep, the same budget for every
+    N_p) trained with ``n_p`` prediction steps, if present."""
+    path = folder / f"leader_np{n_p}.npz"
     return path if path.is_file() else None
 
 
@@ -33,11 +37,12 @@ def _episode(task: str, controllers: list[str | Controller], plant: str, seed: i
     return ep, episode_metrics(env.task, ep)
 
 
-def fix_point(plant: str, n_ps: list[int], seed: int = 0) -> dict[int, tuple[Episode, dict]]:
+def fix_point(plant: str, n_ps: list[int], seed: int = 0, folder: Path = SWEEP_POLICIES
+              ) -> dict[int, tuple[Episode, dict]]:
     """Figs 5-6: ``fish/cruise_paper`` with the leader policy of each available N_p."""
     out = {}
     for n_p in n_ps:
-        path = leader_policy(n_p)
+        path = leader_policy(n_p, folder)
         if path is not None:
             ctrl = PDDPGController(role="leader", policy=path)
             out[n_p] = _episode("fish/cruise_paper", [ctrl], plant, seed)

@@ -59,8 +59,9 @@ def shipped_policies() -> Path:
 
 
 def pddpg_variants(policy_dir: Path | None = None) -> list[int]:
-    """N_p values with a leader and a follower policy in ``policy_dir`` (None: the shipped
-    ones), ascending."""
+    """N_p values with a leader policy in ``policy_dir`` (None: the shipped ones), ascending.
+    A missing follower policy of the same N_p is stood in for by the leader's (see
+    :func:`build_controller`)."""
     if policy_dir is None:
         try:
             policy_dir = shipped_policies()
@@ -68,7 +69,7 @@ def pddpg_variants(policy_dir: Path | None = None) -> list[int]:
             return []
     found = {int(m.group(1)) for p in policy_dir.glob("leader_np*.npz")
              if (m := re.fullmatch(r"leader_np(\d+)\.npz", p.name))}
-    return sorted(n for n in found if (policy_dir / f"follower_np{n}.npz").is_file())
+    return sorted(found)
 
 
 def expand_controllers(specs: list[str], policy_dir: Path | None = None) -> list[str]:
@@ -92,11 +93,15 @@ def is_variant(spec: str) -> bool:
 
 def build_controller(spec: str, role: str, policy_dir: Path | None = None) -> Controller:
     """The controller ``spec`` for a fish of ``role`` (variants read ``policy_dir``, None: the
-    shipped policies)."""
+    shipped policies; a follower without its own policy file of that N_p uses the leader's,
+    which then swims with the leader's 0-6 N thrust range)."""
     m = _VARIANT.fullmatch(spec)
     if m is None:
         return make_controller(spec, role=role)
-    policy = (policy_dir or shipped_policies()) / f"{role}_np{m.group(1)}.npz"
+    folder = policy_dir or shipped_policies()
+    policy = folder / f"{role}_np{m.group(1)}.npz"
+    if not policy.is_file():  # an N_p study trains leaders only: the leader policy follows too
+        policy = folder / f"leader_np{m.group(1)}.npz"
     return make_controller("pddpg", role=role, policy=policy, predict_at_test=bool(m.group(2)))
 
 
