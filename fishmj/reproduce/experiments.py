@@ -19,7 +19,6 @@ from fishmj.controllers.pddpg import POLICY_DIR, PDDPGController
 from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, Episode, run_episode
 
-
 SWEEP_POLICIES = POLICY_DIR / "sweep"
 
 
