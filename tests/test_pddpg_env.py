@@ -16,7 +16,7 @@ def test_normalisation_and_reward_by_hand():
     state = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     obs = observe(state, np.array([4.0, 5.0]), d_max=10.0)
     assert np.allclose(obs, [10 * 5 / 10, 20 * math.atan2(4, 3) / (2 * math.pi)])
-    env = FixPointEnv(TrainConfig(nps=[0]), [torch.Generator().manual_seed(0)])
+    env = FixPointEnv(TrainConfig(nps=[0], plant="analytic"), [torch.Generator().manual_seed(0)])
     env.plants[0].reset(state)
     env.targets[0], env.d_max[0] = [4.0, 5.0], 10.0
     tr = env.step(np.array([[0.5, -0.25]]))
@@ -37,7 +37,7 @@ def test_bilateral_thrust_correction():
 
 
 def _env_at(r0: float, n_p: int) -> tuple[FixPointEnv, np.ndarray]:
-    env = FixPointEnv(TrainConfig(nps=[n_p]), [torch.Generator().manual_seed(1)])
+    env = FixPointEnv(TrainConfig(nps=[n_p], plant="analytic"), [torch.Generator().manual_seed(1)])
     state = np.array([2.0, 3.0, 0.3, 0.2, 0.01, r0])
     env.plants[0].reset(state)
     env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
@@ -93,3 +93,12 @@ def test_success_is_terminal_and_leaving_the_pool_is_not():
     env.targets[0] = [2.0, 2.0]
     tr = env.step(np.array([[1.0, 0.0]]))
     assert tr["ended"][0] and not tr["success"][0] and tr["terminal"][0] == 0.0
+
+
+def test_station_keeping_option_does_not_end_at_the_target():
+    env = FixPointEnv(TrainConfig(nps=[5], plant="analytic", terminate_on_success=False),
+                      [torch.Generator().manual_seed(1)])
+    env.plants[0].reset(np.array([5.9, 6.0, 0.0, 0.3, 0.0, 0.0]))
+    env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
+    tr = env.step(np.array([[0.0, 0.0]]))
+    assert tr["success"][0] and not tr["ended"][0] and tr["terminal"][0] == 0.0

@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.trainer import Trainer
 
 TINY = dict(episodes=3, steps_per_episode=40, learning_starts=30, batch_size=32, lr=1e-3,
-            checkpoint_every=1)
+            checkpoint_every=1, plant="analytic")
 
 
 def _log(path: Path) -> np.ndarray:
@@ -43,7 +44,8 @@ def test_stacked_updates_equal_single_updates():
                for s in cfg.seeds]
     g = torch.Generator().manual_seed(99)
     for _ in range(20):
-        b = {"obs": torch.randn(3, 64, 2, generator=g) * 5, "act": torch.rand(3, 64, 2, generator=g),
+        b = {"obs": torch.randn(3, 64, 2, generator=g) * 5,
+             "act": torch.rand(3, 64, 2, generator=g),
              "next_obs": torch.randn(3, 64, 2, generator=g) * 5,
              "reward": -torch.rand(3, 64, 1, generator=g) * 5,
              "terminal": (torch.rand(3, 64, 1, generator=g) < 0.1).float()}
@@ -86,28 +88,45 @@ def test_resume_in_process_continues_identically(tmp_path):
 
 
 def _train_cmd(out: Path, *extra: str) -> list[str]:
-    return [str(Path(sys.executable).parent / "fishmj"), "train", "--episodes", "6", "--steps", "40",
-            "--learning-starts", "30", "--batch-size", "32", "--lr", "1e-3", "--seed", "2",
-            "--checkpoint-every", "1", "--no-progress", "--out", str(out), *extra]
+    return [str(Path(sys.executable).parent / "fishmj"), "train", "--episodes", "6",
+            "--steps", "40", "--learning-starts", "30", "--batch-size", "32", "--lr", "1e-3",
+            "--seed", "2", "--checkpoint-every", "1", "--plant", "analytic", "--no-progress",
+            "--out", str(out), *extra]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
-def test_resume_after_kill_of_real_command(tmp_path, sig):
-    full = subprocess.run(_train_cmd(tmp_path / "full"), capture_output=True, text=True)
-    assert full.returncode == 0, full.stderr
-    proc = subprocess.Popen(_train_cmd(tmp_path / "cut"), stderr=subprocess.PIPE, text=True)
+def test_resume_after_sigkill_of_real_command(tmp_path):
+    """The ``fishmj train`` process killed hard after a periodic checkpoint, then the same
+    command with ``--resume`` (in-process, as is the baseline): same log, same policy."""
+    assert main(_train_cmd(tmp_path / "full")[1:]) == 0
+    proc = subprocess.Popen(_train_cmd(tmp_path / "cut"), stderr=subprocess.DEVNULL)
     log = tmp_path / "cut" / "log.csv"
     while proc.poll() is None and (not log.exists() or len(log.read_text().splitlines()) < 3):
-        time.sleep(0.02)
-    os.kill(proc.pid, sig)
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     if proc.returncode == 0:
         pytest.skip("run finished before the signal")
-    resumed = subprocess.run(_train_cmd(tmp_path / "cut", "--resume"), capture_output=True,
-                             text=True)
-    assert resumed.returncode == 0, resumed.stderr
+    assert main(_train_cmd(tmp_path / "cut", "--resume")[1:]) == 0
     assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "cut"))
     assert _same_policy(tmp_path / "full/policy_s2_np5.npz", tmp_path / "cut/policy_s2_np5.npz")
+
+
+def test_sigint_checkpoints_and_resumes_identically(tmp_path):
+    torch.set_num_threads(1)
+    cfg = TrainConfig(**TINY)
+    Trainer(cfg, tmp_path / "full").run(progress=False)
+    cut = Trainer(cfg, tmp_path / "cut")
+
+    def interrupt() -> None:
+        while cut.steps < 45:
+            time.sleep(0.001)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt, daemon=True).start()
+    assert cut.run(progress=False) == "interrupted"
+    assert Trainer(cfg, tmp_path / "cut", resume=True).run(progress=False) == "finished"
+    assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "cut"))
+    assert _same_policy(tmp_path / "full/policy_s0_np5.npz", tmp_path / "cut/policy_s0_np5.npz")
 
 
 def test_checkpoint_loads_without_unpickling_code(tmp_path):

@@ -30,20 +30,24 @@ def add_parser(sub) -> None:
                    help="prediction steps N_p; a comma list trains one stacked slot per value")
     p.add_argument("--seed", default=str(d.seeds[0]),
                    help="seed; a comma list trains one stacked slot per seed (x each N_p)")
-    p.add_argument("--episodes", type=int, default=d.episodes)
+    p.add_argument("--episodes", type=int, default=d.episodes, help="episodes per slot")
     p.add_argument("--steps", type=int, default=d.steps_per_episode, help="steps per episode")
     p.add_argument("--plant", default=d.plant, help=f"acting plant, one of {', '.join(PLANTS)}")
     p.add_argument("--out", default="runs/train", help="output folder")
-    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
-    p.add_argument("--lr", type=float, default=d.lr)
-    p.add_argument("--batch-size", type=int, default=d.batch_size)
-    p.add_argument("--updates-per-step", type=int, default=d.updates_per_step)
+    p.add_argument("--resume", action="store_true",
+                   help="continue from OUT/checkpoint.pt with the settings of OUT/config.json")
+    p.add_argument("--lr", type=float, default=d.lr, help="Adam learning rate, actor and critic")
+    p.add_argument("--batch-size", type=int, default=d.batch_size, help="minibatch size")
+    p.add_argument("--updates-per-step", type=int, default=d.updates_per_step,
+                   help="DDPG updates after each environment step")
     p.add_argument("--noise", type=float, default=d.exploration_noise,
                    help="exploration noise std on the [-1, 1] network action")
     p.add_argument("--learning-starts", type=int, default=d.learning_starts,
                    help="steps of uniform random actions before the first update")
     p.add_argument("--d-max", type=float, default=None,
-                   help="hold d_max (m) instead of eq 8 (default: 6 for --role follower)")
+                   help="hold d_max (m) instead of eq 8; None: eq 8 (leader) or 6 m (follower)")
+    p.add_argument("--no-terminate-on-success", action="store_true",
+                   help="Done does not end the episode (station keeping until the step limit)")
     p.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every,
                    help="episodes between checkpoints")
     p.add_argument("--bf16", action="store_true", help="bf16 matmuls, fp32 master weights")
@@ -63,7 +67,9 @@ def config_from_args(args) -> TrainConfig:
         seeds=_int_list("--seed", args.seed), nps=_int_list("--np", args.np),
         plant=args.plant, episodes=args.episodes, steps_per_episode=args.steps, lr=args.lr,
         batch_size=args.batch_size, updates_per_step=args.updates_per_step,
-        exploration_noise=args.noise, learning_starts=args.learning_starts, checkpoint_every=args.checkpoint_every, bf16=args.bf16,
+        exploration_noise=args.noise, learning_starts=args.learning_starts,
+        checkpoint_every=args.checkpoint_every, bf16=args.bf16,
+        terminate_on_success=not args.no_terminate_on_success,
         **kw,
     )
 

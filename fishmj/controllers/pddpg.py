@@ -9,7 +9,10 @@ follower's 6 m, Sec. 4.2.3).
 ``predict_at_test`` is the test-time use of the predicted state (Sec. 3.1.4): when |r| exceeds
 the policy's yaw-rate threshold, the actor is fed the analytic model's state N_p steps ahead
 from the current state with the previous action held (the action to be chosen is not known
-yet). Default off: on the fix-point and circle checks of ``policies/README.md`` it did not help.
+yet). Default on: with the shipped leader on the ``mujoco`` plant it cut the mean time to a
+fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circle, reached 479
+instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
+fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ class PDDPGController(Controller):
         self,
         role: Role = "follower",
         policy: str | Path | None = None,
-        predict_at_test: bool = False,
+        predict_at_test: bool = True,
         d_max: float | None = None,
         **kw,
     ):

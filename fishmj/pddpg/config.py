@@ -34,7 +34,7 @@ class TrainConfig:
     role: Role = "leader"
     seeds: list[int] = field(default_factory=lambda: [0])
     nps: list[int] = field(default_factory=lambda: [int(_P["np_default"])])
-    plant: str = "analytic"
+    plant: str = "mujoco"  # acting plant; predictions always use the analytic model
     episodes: int = int(_P["episodes"])
     steps_per_episode: int = int(_P["steps_per_episode"])
     # Networks and optimisation (Sec. 4).
@@ -58,7 +58,10 @@ class TrainConfig:
     spawn_low: float = 1.0  # start and target x, y uniform in [spawn_low, spawn_high]
     spawn_high: float = 7.0
     min_target_distance: float = 1.0  # m between start and target
-    success_distance: float = 0.3  # m: Done, the episode terminates
+    success_distance: float = 0.3  # m: Done
+    # Done ends the episode as a terminal state (the paper's Done); False keeps the fish at the
+    # target until the step limit (station keeping, non-terminal), Done then meaning "reached".
+    terminate_on_success: bool = True
     d_max: float | None = None  # None: eq (8) per episode; a number holds it (6 m, Sec. 4.2.3)
     # Bookkeeping.
     checkpoint_every: int = 50  # episodes (per slot)

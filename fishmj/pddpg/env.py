@@ -4,9 +4,11 @@ An episode (the training task; the paper does not print it): start pose x, y uni
 ``[spawn_low, spawn_high]`` (1-7 m), yaw uniform in [-pi, pi), at rest; target uniform in the
 same square at least ``min_target_distance`` (1 m) away; ``steps_per_episode`` (300) control
 periods of 0.1 s. Done (success) when d_sg < ``success_distance`` (0.3 m): the episode ends and
-the transition is terminal. Leaving the ``pool_size`` (8 m) square pool also ends the episode,
-but as a *truncation* (the critic bootstraps through it), so that with eq (10)'s all-negative
-rewards escaping the pool can never look better than reaching the target; so does the step limit.
+the transition is terminal (with ``terminate_on_success=False`` the episode goes on and nothing
+is terminal: station keeping at the target). Leaving the ``pool_size`` (8 m) square pool also
+ends the episode, but as a *truncation* (the critic bootstraps through it), so that with eq (10)'s
+all-negative rewards escaping the pool can never look better than reaching the target; so does
+the step limit.
 
 The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`FixPointEnv.step`: after
 acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
@@ -90,8 +92,9 @@ class FixPointEnv:
         self.t += 1
         d_sg = np.hypot(*(self.targets - s_next[:, :2]).T)
         success = d_sg < c.success_distance
+        terminal = success & c.terminate_on_success
         outside = np.any((s_next[:, :2] < 0.0) | (s_next[:, :2] > c.pool_size), axis=1)
-        ended = success | outside | (self.t >= c.steps_per_episode)
+        ended = terminal | outside | (self.t >= c.steps_per_episode)
         predicted = (np.abs(s_next[:, 5]) > self.yaw_threshold) & (np.array(self.nps) > 0)
         stored = s_next.copy()
         for k in np.flatnonzero(predicted):
@@ -103,7 +106,7 @@ class FixPointEnv:
             "act": np.asarray(net_action, float),
             "next_obs": next_obs,
             "reward": reward(next_obs, obs[:, 1]),
-            "terminal": success.astype(float),
+            "terminal": terminal.astype(float),
             "real_reward": reward(real_next_obs, obs[:, 1]),
             "success": success,
             "ended": ended,

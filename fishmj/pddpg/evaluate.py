@@ -35,16 +35,15 @@ def fix_point(
         start, target = draw_episode(cfg, gen)
         ctrl = make()
         state = sim.reset(start)[0]
-        ok = False
-        for t in range(cfg.steps_per_episode):
+        ok, n_steps = False, 0
+        while n_steps < cfg.steps_per_episode and not ok:
             state = sim.step(ctrl.act(sim.observe()[0], target)[None])[0]
-            if np.hypot(*(target - state[:2])) < cfg.success_distance:
-                ok = True
-                break
+            n_steps += 1
+            ok = bool(np.hypot(*(target - state[:2])) < cfg.success_distance)
             if np.any((state[:2] < 0) | (state[:2] > cfg.pool_size)):
                 break
         successes.append(ok)
-        steps.append(t + 1)
+        steps.append(n_steps)
     ok_steps = [s for s, o in zip(steps, successes) if o]
     return {"plant": plant, "episodes": n, "success_rate": float(np.mean(successes)),
             "mean_steps_to_success": float(np.mean(ok_steps)) if ok_steps else None}
@@ -68,3 +67,32 @@ def circle(make: Callable[[], Controller], plant: str = "mujoco", steps: int = 1
             idx += 1
     return {"plant": plant, "points_reached": idx, "laps": idx / len(pts),
             "steady_distance_m": float(np.mean(dists)) if dists else None}
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m fishmj.pddpg.evaluate POLICY``: both checks, with and without the test-time
+    prediction, one JSON line each."""
+    import argparse
+    import json
+
+    from fishmj.controllers.pddpg import PDDPGController
+
+    ap = argparse.ArgumentParser(description="fix-point success and circle following of a policy")
+    ap.add_argument("policy", help="policy .npz")
+    ap.add_argument("--role", choices=["leader", "follower"], default="leader")
+    ap.add_argument("--plant", default="mujoco")
+    ap.add_argument("--episodes", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=12345)
+    a = ap.parse_args(argv)
+    for predict_at_test in (False, True):
+
+        def make(p: bool = predict_at_test) -> Controller:
+            return PDDPGController(role=a.role, policy=a.policy, predict_at_test=p)
+
+        print(json.dumps({"predict_at_test": predict_at_test,
+                          "fix_point": fix_point(make, a.plant, a.episodes, a.seed),
+                          "circle": circle(make, a.plant)}))
+
+
+if __name__ == "__main__":
+    main()

@@ -8,6 +8,7 @@ initialised like ``torch.nn.Linear`` (uniform +-1/sqrt(fan_in)) from its own gen
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import torch
@@ -33,14 +34,16 @@ def _uniform(shape: tuple[int, int], bound: float, g: torch.Generator) -> torch.
 def mlp(params: Params, x: torch.Tensor, bf16: bool = False) -> torch.Tensor:
     """ReLU MLP over stacked slots: ``x`` (K, B, in) -> (K, B, out), last layer linear.
 
-    With ``bf16`` the matmuls run in bfloat16 (autocast) while weights stay fp32.
+    With ``bf16`` the matmuls run in bfloat16 (autocast) while weights stay fp32. The ReLU is
+    in place (baddbmm's backward does not need its output) and fp32 enters no autocast region:
+    together ~3% of an update.
     """
-    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+    with torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext():
         n = len(params) // 2
         for i in range(n):
             x = torch.baddbmm(params[2 * i + 1], x, params[2 * i])
             if i < n - 1:
-                x = torch.relu(x)
+                x = torch.relu_(x)
     return x.float()
 
 
@@ -49,7 +52,9 @@ def actor(params: Params, obs: torch.Tensor, bf16: bool = False) -> torch.Tensor
     return torch.tanh(mlp(params, obs, bf16))
 
 
-def critic(params: Params, obs: torch.Tensor, act: torch.Tensor, bf16: bool = False) -> torch.Tensor:
+def critic(
+    params: Params, obs: torch.Tensor, act: torch.Tensor, bf16: bool = False
+) -> torch.Tensor:
     """Q(s, a), (K, B, 1)."""
     return mlp(params, torch.cat([obs, act], dim=-1), bf16)
 

@@ -4,7 +4,9 @@ Per environment step, for every slot at once: act with mu(s) plus Gaussian noise
 store (s, a, s', r, terminal) with s' chosen by the predictive rule (``env.FixPointEnv.step``),
 then ``updates_per_step`` DDPG updates on a sampled batch. Each slot runs its own episode
 sequence; a slot's policy is taken when its ``episodes``-th episode ends (later lockstep steps
-of a finished slot are discarded), so every slot's result equals its single run.
+of a finished slot are discarded), so every slot's result is its single run's: the same
+updates up to float round-off of the batched matmuls (which the closed loop amplifies over
+episodes, as it would any change of BLAS kernel); see tests/test_pddpg_trainer.py.
 
 Logs ``log.csv`` (one row per slot and episode: return, mean actor and critic loss, Done),
 checkpoints ``checkpoint.pt`` every ``checkpoint_every`` episodes and on SIGINT/SIGTERM, and
@@ -32,7 +34,7 @@ from fishmj.pddpg.env import FixPointEnv
 LOG_COLUMNS = ["slot", "seed", "np", "episode", "return", "actor_loss", "critic_loss", "done",
                "steps", "predicted_frac"]
 # Per-slot running sums of the current episode.
-_ACC = ["return", "actor_loss", "critic_loss", "updates", "steps", "predicted"]
+_ACC = ["return", "actor_loss", "critic_loss", "updates", "steps", "predicted", "reached"]
 
 
 class Trainer:
@@ -100,6 +102,7 @@ class Trainer:
         self.acc[:, 0] += torch.from_numpy(tr["real_reward"])
         self.acc[:, 4] += 1
         self.acc[:, 5] += torch.from_numpy(tr["predicted"].astype(float))
+        self.acc[:, 6] = torch.maximum(self.acc[:, 6], torch.from_numpy(tr["success"] * 1.0))
         if self.steps >= cfg.learning_starts and self.buffer.size >= 1:
             for _ in range(cfg.updates_per_step):
                 c_loss, a_loss = self.agent.update(self.buffer.sample(cfg.batch_size, self.gens))
@@ -108,33 +111,34 @@ class Trainer:
                 self.acc[:, 3] += 1
                 self.updates += 1
         self.steps += 1
-        for k in np.flatnonzero(tr["ended"]):
-            self._end_episode(int(k), bool(tr["success"][k]))
-        if self._checkpoint_due(tr["ended"]):
+        logged = [k for k in np.flatnonzero(tr["ended"]) if self._end_episode(int(k))]
+        if any(int(self.episodes_done[k]) % cfg.checkpoint_every == 0 for k in logged):
             self.save()
 
-    def _end_episode(self, k: int, success: bool) -> None:
-        if int(self.episodes_done[k]) >= self.cfg.episodes:  # finished slot idling in lockstep
+    def _end_episode(self, k: int) -> bool:
+        """Log slot k's episode, Done = the target was reached (False, and nothing logged, for a
+        finished slot idling in lockstep)."""
+        if int(self.episodes_done[k]) >= self.cfg.episodes:
             self.acc[k] = 0
-            return
+            return False
         seed, n_p = self.cfg.slots[k]
-        ret, a_sum, c_sum, n_upd, n_steps, n_pred = self.acc[k].tolist()
+        ret, a_sum, c_sum, n_upd, n_steps, n_pred, reached = self.acc[k].tolist()
         row = [k, seed, n_p, int(self.episodes_done[k]), ret, a_sum / max(n_upd, 1),
-               c_sum / max(n_upd, 1), float(success), n_steps, n_pred / max(n_steps, 1)]
+               c_sum / max(n_upd, 1), reached, n_steps, n_pred / max(n_steps, 1)]
         self.rows.append(row)
         with (self.out / "log.csv").open("a") as fh:
-            fh.write(",".join(repr(float(v)) if isinstance(v, float) else str(v) for v in row) + "\n")
+            fh.write(_csv_line(row))
         self.acc[k] = 0
         self.episodes_done[k] += 1
         if int(self.episodes_done[k]) == self.cfg.episodes:
-            save_policy(self.out / f"policy_s{seed}_np{n_p}.npz", self.agent.slot_actor(k),
-                        self.policy_meta(n_p))
-
-    def _checkpoint_due(self, ended: np.ndarray) -> bool:
-        every = self.cfg.checkpoint_every
-        return any(int(self.episodes_done[k]) % every == 0 for k in np.flatnonzero(ended))
+            self.export_policy(k, self.out / f"policy_s{seed}_np{n_p}.npz")
+        return True
 
     # ---- files -------------------------------------------------------------------------
+    def export_policy(self, k: int, path: Path) -> None:
+        """Slot k's current actor as a policy ``.npz`` (see ``checkpoint.save_policy``)."""
+        save_policy(path, self.agent.slot_actor(k), self.policy_meta(self.cfg.slots[k][1]))
+
     def policy_meta(self, n_p: int) -> dict[str, float | str]:
         """What a controller needs besides the weights (see ``fishmj.controllers.pddpg``)."""
         c = self.cfg
@@ -170,9 +174,7 @@ class Trainer:
         """(Re)write log.csv: the header and the rows up to the checkpoint being resumed."""
         with (self.out / "log.csv").open("w") as fh:
             fh.write(",".join(LOG_COLUMNS) + "\n")
-            for row in self.rows:
-                fh.write(",".join(repr(float(v)) if isinstance(v, float) else str(v)
-                                  for v in row) + "\n")
+            fh.writelines(_csv_line(row) for row in self.rows)
 
     def summary(self) -> dict:
         """Per-slot figures of the run: final Done rate and return over the last 10%."""
@@ -201,3 +203,14 @@ class Trainer:
 
     def _on_signal(self, signum, frame) -> None:
         self._stop = True
+
+
+def _csv_line(row: list) -> str:
+    return ",".join(repr(float(v)) if isinstance(v, float) else str(v) for v in row) + "\n"
+
+
+def resume_trainer(out_dir: str | Path) -> Trainer:
+    """The Trainer of ``out_dir`` as of its last checkpoint (config from ``config.json``)."""
+    out = Path(out_dir)
+    cfg = TrainConfig.from_dict(json.loads((out / "config.json").read_text()))
+    return Trainer(cfg, out, resume=True)

@@ -1,0 +1,33 @@
+"""The shipped policies load by default and still do their job on the MuJoCo plant."""
+
+import numpy as np
+import pytest
+
+from fishmj.controllers import make_controller
+from fishmj.errors import InputError
+from fishmj.pddpg.evaluate import circle, fix_point
+
+
+@pytest.mark.parametrize("role", ["leader", "follower"])
+def test_shipped_policy_is_the_default_and_reaches_fix_points(role):
+    ctrl = make_controller("pddpg", role=role)
+    assert ctrl.policy_path.name == f"{role}_np5.npz" and ctrl.n_p == 5
+    assert ctrl.predict_at_test
+    assert (ctrl.fixed_d_max == 6.0) == (role == "follower")
+    res = fix_point(lambda: make_controller("pddpg", role=role), plant="mujoco", n=10, seed=7)
+    assert res["success_rate"] == 1.0
+
+
+def test_shipped_leader_follows_the_circle():
+    res = circle(lambda: make_controller("pddpg", role="leader"), plant="mujoco", steps=600)
+    assert res["points_reached"] >= 200  # a full lap of the 200 points within 60 s
+    assert res["steady_distance_m"] < 0.35
+
+
+def test_policy_file_errors_are_input_errors(tmp_path):
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, x=np.zeros(3))
+    with pytest.raises(InputError, match="bad.npz"):
+        make_controller("pddpg", role="leader", policy=bad)
+    with pytest.raises(InputError, match="no such policy"):
+        make_controller("pddpg", role="leader", policy=tmp_path / "missing.npz")
