@@ -48,6 +48,13 @@ def fix_point(results: dict[int, Episode], out: Path, plant: str) -> list[str]:
     ax.plot(*any_ep.states[0, 0, :2], "ko", label="start")
     ax.plot(*any_ep.targets[0, 0], "r*", ms=14, label="target")
     _pool_axes(ax, f"Fig 5: fix-point, start yaw -100 deg ({plant})")
+    # zoom on the paths (the whole pool hides the early turn where overshoot shows)
+    pts = np.vstack([ep.states[:, 0, :2] for ep in results.values()] + [any_ep.targets[0, :1]])
+    lo, hi = pts.min(0) - 0.4, pts.max(0) + 0.4
+    half = (hi - lo).max() / 2
+    mid = (lo + hi) / 2
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
     ax.legend(fontsize=8)
     paths = [_save(fig, out / f"fig5_fixpoint_{plant}.png")]
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
