@@ -100,11 +100,12 @@ def run(args) -> int:
         "Circle (Figs 7-8): fish/circle, centre (4, 4), r = 2 m, 200 points, switch 0.3 m; start "
         "near (6, 3) heading north; steady distance = mean d_sg over t >= 10 s.",
         "Square (Figs 9-11): school/square with one follower at d_f = 0.5 m, phi_f = 135 deg "
-        "behind the shipped PDDPG leader; one mission per follower controller (PDDPG, NMPC, the "
-        "event-triggered selector) and per eq (1) form: 'rigid' (phi_l + phi_f, fishmj's default, "
-        "the follower keeps its place beside the leader) and 'printed' (phi_f - phi_l as the "
-        "paper prints it, the offset mirrors at every turn so the follower crosses sides and "
-        "swims farther); RMSE/MAE of phi_sg over t in [10 s, 20 s] as in Sec. 4.2.3.",
+        "behind the shipped PDDPG leader; one mission per follower controller (PDDPG; "
+        "'pddpg_keep', the station-keeping PDDPG follower; NMPC; the event-triggered selector) "
+        "and per eq (1) form: 'rigid' (phi_l + phi_f, fishmj's default, the follower keeps its "
+        "place beside the leader) and 'printed' (phi_f - phi_l as the paper prints it: the "
+        "offset mirrors at every turn, so the follower crosses sides and swims farther); "
+        "RMSE/MAE of phi_sg over t in [10 s, 20 s] as in Sec. 4.2.3.",
         "The paper's figures come from its own simulation of eqs 2-7; 'analytic' is that model, "
         "'mujoco' the calibrated MuJoCo fish (a different plant; see models/README.md).",
         "Training curves (Figs 3-4): " + ("stored sweep logs in policies/sweep/ (see "

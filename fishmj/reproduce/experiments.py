@@ -3,14 +3,15 @@
 Choices stated (the paper does not print them): the fix-point case is ``fish/cruise_paper``
 (start (2, 2), yaw -100 deg, target (6, 6)); the circle is ``fish/circle`` (start near (6, 3)
 heading north); the square school runs one follower at the paper's d_f = 0.5 m, phi_f = 135 deg
-per mission, once with a PDDPG follower and once with an NMPC follower (and once with the
-event-triggered selector), always behind a PDDPG leader, with eq (1) in both forms (the
-printed one is how the paper's numbers are best matched, see the report). Every run uses seed
-``seed`` so the start jitter is the same for each controller.
+per mission behind a PDDPG leader: a PDDPG follower, the station-keeping PDDPG follower of
+policies/README.md, an NMPC follower and the event-triggered selector, each with eq (1) in both
+forms (the printed one is how the paper's numbers are best matched, see the report). Every run
+uses seed ``seed``, so the start jitter is the same for each controller.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from fishmj import suite
@@ -30,9 +31,9 @@ def leader_policy(n_p: int, folder: Path = SWEEP_POLICIES) -> Path | None:
 
 
 def _episode(task: str, controllers: list[str | Controller], plant: str, seed: int,
-             **task_kwargs) -> tuple[Episode, dict]:
+             names: list[str] | None = None, **task_kwargs) -> tuple[Episode, dict]:
     env = suite.load_name(task, task_kwargs={"plant": plant, "random": seed, **task_kwargs})
-    ep = run_episode(env, ControllerPolicy(env.task, controllers, seed=seed))
+    ep = run_episode(env, ControllerPolicy(env.task, controllers, seed=seed, names=names))
     return ep, episode_metrics(env.task, ep)
 
 
@@ -53,7 +54,13 @@ def circle(plant: str, seed: int = 0) -> tuple[Episode, dict]:
     return _episode("fish/circle", ["pddpg"], plant, seed)
 
 
-SQUARE_FOLLOWERS = ("pddpg", "nmpc", "selector")
+KEEP_FOLLOWER = POLICY_DIR / "follower_np5_keep.npz"  # trained to hold station (README)
+SQUARE_FOLLOWERS: dict[str, Callable[[], Controller]] = {
+    "pddpg": lambda: make_controller("pddpg", role="follower"),
+    "pddpg_keep": lambda: PDDPGController(role="follower", policy=KEEP_FOLLOWER),
+    "nmpc": lambda: make_controller("nmpc", role="follower"),
+    "selector": lambda: make_controller("selector", role="follower"),
+}
 
 
 EQ1_FORMS = ("rigid", "printed")
@@ -63,5 +70,5 @@ def square(plant: str, follower: str, seed: int = 0, eq1_form: str = "rigid"
            ) -> tuple[Episode, dict]:
     """Figs 9-11: PDDPG leader on the square, one follower (d_f 0.5 m, phi_f 135 deg), eq (1)
     in its rigid-offset (default) or printed form."""
-    return _episode("school/square", ["pddpg", make_controller(follower, role="follower")],
-                    plant, seed, n_followers=1, eq1_form=eq1_form)
+    return _episode("school/square", ["pddpg", SQUARE_FOLLOWERS[follower]()], plant, seed,
+                    names=["pddpg", follower], n_followers=1, eq1_form=eq1_form)

@@ -32,7 +32,7 @@ def comparison_rows(results: dict) -> list[tuple[str, object, dict]]:
     rows.append(("circle steady following distance (m)", ref["circle_steady_distance"],
                  per_plant(lambda r: r["circle"]["steady_distance_m"])))
     for form in ("rigid", "printed"):
-        for c in ("pddpg", "nmpc", "selector"):
+        for c in ("pddpg", "pddpg_keep", "nmpc", "selector"):
             for key, label, ref_key in (
                 ("path_length_m", "follower path (m)", "follower_path"),
                 ("phi_rmse_deg", "phi_sg RMSE 10-20 s (deg)", "phi_rmse_deg"),
