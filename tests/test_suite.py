@@ -165,3 +165,17 @@ def test_eq1_targets_follow_the_leader():
     ang = np.arctan2(rel[1], rel[0]) - leader[2]
     assert np.cos(ang) == pytest.approx(np.cos(np.deg2rad(135.0)))
     assert np.sin(ang) == pytest.approx(np.sin(np.deg2rad(135.0)))
+
+
+@pytest.mark.parametrize(
+    "task, kwargs, needle",
+    [
+        ("cruise", {"start": (1.0, 2.0)}, "start"),
+        ("cruise", {"start": (9.0, 2.0, 0.0)}, "start"),
+        ("cruise", {"target": (3.0, float("nan"))}, "target"),
+        ("circle", {"start": (1.0, 1.0, float("inf"))}, "start"),
+    ],
+)
+def test_bad_poses_name_the_argument(task, kwargs, needle):
+    with pytest.raises(InputError, match=needle):
+        _load("fish", task, **kwargs)

@@ -55,6 +55,15 @@ def check_points(name: str, points, pool: float = POOL_SIZE) -> np.ndarray:
     return arr
 
 
+def check_pose(name: str, pose) -> np.ndarray:
+    """``pose`` as (x, y, yaw) with (x, y) inside the pool, or InputError naming ``name``."""
+    arr = np.asarray(pose, dtype=float).reshape(-1)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise InputError(f"{name}={pose!r}: expected (x, y, yaw) as 3 finite numbers")
+    check_points(name, [arr[:2]])
+    return arr
+
+
 class WaypointTracker:
     """A sequence of target points; the current one advances while the fish is within
     ``switch_distance`` of it (so after a step the target is the first point farther away)."""

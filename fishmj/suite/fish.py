@@ -20,7 +20,14 @@ from dm_control.utils import containers
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.paper import paper
-from fishmj.suite.common import TargetTask, WaypointTracker, check_positive, task_factory
+from fishmj.suite.common import (
+    TargetTask,
+    WaypointTracker,
+    check_points,
+    check_pose,
+    check_positive,
+    task_factory,
+)
 from fishmj.suite.physics import FishPhysics
 
 SUITE = containers.TaggedTasks()
@@ -40,8 +47,8 @@ class Cruise(TargetTask):
         random=None,
     ):
         super().__init__(["leader"], [0], success_distance=success_distance, random=random)
-        self.start = None if start is None else np.asarray(start, dtype=float)
-        self.fixed_target = None if target is None else np.asarray(target, dtype=float)
+        self.start = None if start is None else check_pose("start", start)
+        self.fixed_target = None if target is None else check_points("target", [target])[0]
         self.start_jitter = tuple(float(j) for j in start_jitter)
         self.min_distance = check_positive("min_distance", min_distance)
         self.terminate_on_success = terminate_on_success
@@ -96,7 +103,7 @@ class Circle(TargetTask):
         self.tracker = WaypointTracker(
             center + radius * np.column_stack([np.cos(angles), np.sin(angles)]), switch_distance
         )
-        self.start = np.asarray(start, dtype=float)
+        self.start = check_pose("start", start)
         self.start_jitter = tuple(float(j) for j in start_jitter)
         self.d_max = check_positive("d_max", d_max)
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.errors import InputError
-from fishmj.suite.common import check_points, check_positive
+from fishmj.suite.common import check_points, check_pose, check_positive
 
 TASKS_DIR = Path(__file__).resolve().parents[2] / "tasks"
 
@@ -52,9 +52,7 @@ def layout_from_dict(data: dict) -> Layout:
     if missing:
         raise InputError(f"layout: missing field(s) {sorted(missing)}")
     waypoints = check_points("waypoints", data["waypoints"])
-    start = np.asarray(data["leader_start"], dtype=float)
-    if start.shape != (3,) or not np.all(np.isfinite(start)):
-        raise InputError(f"leader_start={data['leader_start']!r}: expected [x, y, yaw]")
+    start = check_pose("leader_start", data["leader_start"])
     followers = data["followers"]
     d_f = np.array([check_positive("d_f", f["d_f"]) for f in followers], dtype=float)
     phi = [float(f["phi_f_deg"]) for f in followers]
