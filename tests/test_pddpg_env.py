@@ -36,8 +36,9 @@ def test_bilateral_thrust_correction():
     assert TrainConfig().thrust_half_range == 3.0
 
 
-def _env_at(r0: float, n_p: int) -> tuple[FixPointEnv, np.ndarray]:
-    env = FixPointEnv(TrainConfig(nps=[n_p], plant="analytic"), [torch.Generator().manual_seed(1)])
+def _env_at(r0: float, n_p: int, **cfg) -> tuple[FixPointEnv, np.ndarray]:
+    env = FixPointEnv(TrainConfig(nps=[n_p], plant="analytic", **cfg),
+                      [torch.Generator().manual_seed(1)])
     state = np.array([2.0, 3.0, 0.3, 0.2, 0.01, r0])
     env.plants[0].reset(state)
     env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
@@ -102,3 +103,11 @@ def test_station_keeping_option_does_not_end_at_the_target():
     env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
     tr = env.step(np.array([[0.0, 0.0]]))
     assert tr["success"][0] and not tr["ended"][0] and tr["terminal"][0] == 0.0
+
+
+def test_predictive_buffer_switch_off_stores_the_real_step():
+    a = np.array([[0.2, 0.9]])
+    env, s_t = _env_at(math.radians(40.0), n_p=5, predictive_buffer=False)
+    tr = env.step(a)
+    real = observe(rk4_step(s_t, to_torques(a[0], 3.0, 6.0)), np.array([6.0, 6.0]), 5.0)
+    assert not tr["predicted"][0] and np.array_equal(tr["next_obs"][0], real)

@@ -46,6 +46,8 @@ def add_parser(sub) -> None:
                    help="steps of uniform random actions before the first update")
     p.add_argument("--d-max", type=float, default=None,
                    help="hold d_max (m) instead of eq 8; None: eq 8 (leader) or 6 m (follower)")
+    p.add_argument("--no-predictive-buffer", action="store_true",
+                   help="store the real next state always (Algorithm 1's rule off)")
     p.add_argument("--no-terminate-on-success", action="store_true",
                    help="Done does not end the episode (station keeping until the step limit)")
     p.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every,
@@ -70,6 +72,7 @@ def config_from_args(args) -> TrainConfig:
         exploration_noise=args.noise, learning_starts=args.learning_starts,
         checkpoint_every=args.checkpoint_every, bf16=args.bf16,
         terminate_on_success=not args.no_terminate_on_success,
+        predictive_buffer=not args.no_predictive_buffer,
         **kw,
     )
 

@@ -51,7 +51,10 @@ class TrainConfig:
     buffer_size: int = 1_000_000  # not printed in the paper
     exploration_noise: float = 0.1  # Gaussian std on the tanh output; not printed
     bf16: bool = False  # bf16 matmuls (fp32 master weights) when True
-    # Predictive buffer (Sec. 3.1.4, Algorithm 1).
+    # Predictive buffer (Sec. 3.1.4, Algorithm 1). On by default (it is the paper's method);
+    # False stores the real next state always (plain DDPG transitions whatever N_p is). The
+    # test-time use of the predicted state is the controller's switch, ``predict_at_test``.
+    predictive_buffer: bool = True
     yaw_rate_threshold_deg_s: float = float(_P["yaw_rate_threshold_deg_s"])
     # Fix-point episodes (the training task; not printed in the paper).
     pool_size: float = 8.0  # m, square pool [0, pool_size]^2; leaving it ends the episode

@@ -95,7 +95,8 @@ class FixPointEnv:
         terminal = success & c.terminate_on_success
         outside = np.any((s_next[:, :2] < 0.0) | (s_next[:, :2] > c.pool_size), axis=1)
         ended = terminal | outside | (self.t >= c.steps_per_episode)
-        predicted = (np.abs(s_next[:, 5]) > self.yaw_threshold) & (np.array(self.nps) > 0)
+        predicted = ((np.abs(s_next[:, 5]) > self.yaw_threshold) & (np.array(self.nps) > 0)
+                     & c.predictive_buffer)
         stored = s_next.copy()
         for k in np.flatnonzero(predicted):
             stored[k] = predict(s_t[k], torques[k], self.nps[k])
