@@ -117,6 +117,26 @@ def derivative(state: Any, action: Any, params: FishParams = TABLE1) -> Any:
     return be.pack(_rhs(be.unpack(state), be.unpack(action), params, be.cos, be.sin))
 
 
+def _rk4(s: Components, a: Components, p: FishParams, h: float, substeps: int,
+         cos: Callable, sin: Callable) -> Components:
+    """``substeps`` classical RK4 steps of size ``h`` on components."""
+    for _ in range(substeps):
+        k1 = _rhs(s, a, p, cos, sin)
+        k2 = _rhs(tuple(si + (0.5 * h) * ki for si, ki in zip(s, k1)), a, p, cos, sin)
+        k3 = _rhs(tuple(si + (0.5 * h) * ki for si, ki in zip(s, k2)), a, p, cos, sin)
+        k4 = _rhs(tuple(si + h * ki for si, ki in zip(s, k3)), a, p, cos, sin)
+        s = tuple(
+            si + (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
+            for si, q1, q2, q3, q4 in zip(s, k1, k2, k3, k4)
+        )
+    return s
+
+
+# Below this many fish, a loop of the float path beats numpy's per-call overhead (measured by
+# benchmarks/bench_model.py: ~7 us per fish against ~95 us per call at batch 1).
+SMALL_BATCH = 8
+
+
 def rk4_step(
     state: Any,
     action: Any,
@@ -128,19 +148,14 @@ def rk4_step(
     if substeps < 1:
         raise InputError(f"substeps={substeps}: expected an integer >= 1")
     be, state, action = _backend(state, action)
-    s, a = be.unpack(state), be.unpack(action)
     h = dt / substeps
-    cos, sin = be.cos, be.sin
-    for _ in range(substeps):
-        k1 = _rhs(s, a, params, cos, sin)
-        k2 = _rhs(tuple(si + (0.5 * h) * ki for si, ki in zip(s, k1)), a, params, cos, sin)
-        k3 = _rhs(tuple(si + (0.5 * h) * ki for si, ki in zip(s, k2)), a, params, cos, sin)
-        k4 = _rhs(tuple(si + h * ki for si, ki in zip(s, k3)), a, params, cos, sin)
-        s = tuple(
-            si + (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
-            for si, q1, q2, q3, q4 in zip(s, k1, k2, k3, k4)
-        )
-    return be.pack(s)
+    if be is _NUMPY and state.ndim == 2 and state.shape[0] <= SMALL_BATCH \
+            and action.shape == (state.shape[0], ACTION_DIM):
+        return np.array([
+            _rk4(tuple(si), tuple(ai), params, h, substeps, math.cos, math.sin)
+            for si, ai in zip(state.tolist(), action.tolist())
+        ])
+    return be.pack(_rk4(be.unpack(state), be.unpack(action), params, h, substeps, be.cos, be.sin))
 
 
 def rollout(
