@@ -9,6 +9,7 @@ import numpy as np
 from fishmj.errors import InputError
 
 Eq1Form = Literal["rigid", "printed"]
+POOL_SIZE = 8.0  # m: the pool is [0, 8]^2, the paper's coordinates (Sec. 4.2)
 
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:

@@ -49,7 +49,6 @@ class VideoRecorder:
         self.trail_every, self.trail_max = int(trail_every), int(trail_max)
         self.frames: list[np.ndarray] = []
         self._trail: list[np.ndarray] = []  # (n_fish, 3) positions
-        self.progress = progress  # e.g. a tqdm bar, advanced once per frame
         self._calls = 0
         self.progress = progress  # e.g. a tqdm bar, advanced once per frame
 

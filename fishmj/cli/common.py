@@ -66,7 +66,7 @@ def read_csv_columns(path: str, columns: list[str]) -> np.ndarray:
 
 def write_csv(path: str | None, columns: list[str], rows: np.ndarray) -> None:
     """Write ``rows`` under ``columns`` to ``path`` (stdout when None)."""
-    fh = sys.stdout if path is None else open(path, "w", newline="")
+    fh = sys.stdout if path is None else check_output_file("--out", path).open("w", newline="")
     try:
         w = csv.writer(fh)
         w.writerow(columns)
@@ -74,6 +74,29 @@ def write_csv(path: str | None, columns: list[str], rows: np.ndarray) -> None:
     finally:
         if path is not None:
             fh.close()
+
+
+def check_output_file(option: str, path: str) -> Path:
+    """``path`` as a Path to write, or InputError naming ``option`` when it is a folder or a
+    folder on its way is a file; missing folders are created."""
+    file = Path(path)
+    if file.is_dir():
+        raise InputError(f"{option} {path}: is a folder; expected a file path")
+    check_output_dir(option, str(file.parent))
+    return file
+
+
+def check_output_dir(option: str, path: str) -> Path:
+    """``path`` as a folder to write into (created if missing), or InputError naming ``option``
+    when it or a folder on its way is a file."""
+    folder = Path(path)
+    for p in (folder, *folder.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise InputError(f"{option} {path}: {p} is a file; expected a folder")
+            break
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
 
 
 def print_json(obj: Any) -> None:

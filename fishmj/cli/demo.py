@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_file, print_json
 from fishmj.cli.run import run_task
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
@@ -31,6 +31,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    check_output_file("--out", args.out)
     t0 = time.perf_counter()
     names = [args.leader, *args.followers.split(",")]
     result = run_task("school/square", names, {}, args.plant, args.seed, 1, video=args.out)

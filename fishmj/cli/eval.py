@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_dir, print_json
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS
 from fishmj.studies import evaluate
@@ -43,7 +43,7 @@ def run(args) -> int:
         tasks=parse_list("--tasks", args.tasks, evaluate.TASKS), reps=args.reps,
         policy_dir=Path(args.policies) if args.policies else None,
     )
-    report = evaluate.run(s, Path(args.out), args.jobs, args.backend)
+    report = evaluate.run(s, check_output_dir("--out", args.out), args.jobs, args.backend)
     print(report["table"], file=sys.stderr if args.json else sys.stdout)
     if args.json:
         print_json(jsonable(report))

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from fishmj import suite
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_file, print_json
 from fishmj.cli.run import add_task_arguments, controller_names, print_table, run_task
 
 RENDERS = Path(__file__).resolve().parents[2] / "renders"
@@ -22,7 +22,8 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    out = args.out or str(RENDERS / (args.task.replace("/", "_") + ".mp4"))
+    out = str(check_output_file("--out", args.out or str(RENDERS / (args.task.replace("/", "_")
+                                                                        + ".mp4"))))
     probe = suite.load_name(args.task, task_kwargs={"plant": "analytic", "random": 0}).task
     names, extra = controller_names(probe, args)
     t0 = time.perf_counter()

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_dir, print_json
 from fishmj.errors import InputError
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
@@ -63,8 +63,7 @@ def run(args) -> int:
     for p in plants:
         if p not in PLANTS:
             raise InputError(f"--plants: {p!r} is not one of {', '.join(PLANTS)}")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_dir("--out", args.out)
     t0 = time.perf_counter()
     training, figs = _training_curves(args, out)
     n_ps = list(_P["np_ablation"])

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from fishmj import suite
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_dir, print_json
 from fishmj.errors import InputError
 from fishmj.studies import robustness
 from fishmj.studies.cells import check_controller, expand_controllers
@@ -43,7 +43,7 @@ def run(args) -> int:
         axes=parse_list("--axes", args.axes, robustness.AXES),
         policy_dir=policy_dir,
     )
-    report = robustness.run(s, Path(args.out), args.jobs, args.backend)
+    report = robustness.run(s, check_output_dir("--out", args.out), args.jobs, args.backend)
     print("\n\n".join(report["tables"]), file=sys.stderr if args.json else sys.stdout)
     print("\n".join(report["findings"]), file=sys.stderr if args.json else sys.stdout)
     if args.json:

@@ -7,7 +7,7 @@ import sys
 from tqdm import tqdm
 
 from fishmj import suite
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_file, print_json
 from fishmj.controllers import CONTROLLERS
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
@@ -99,6 +99,8 @@ def run_task(
 
 
 def run(args) -> int:
+    if args.video:
+        check_output_file("--video", args.video)
     probe = suite.load_name(args.task, task_kwargs={"plant": "analytic", "random": 0}).task
     names, extra = controller_names(probe, args)
     result = run_task(args.task, names, extra, args.plant, args.seed, args.episodes, args.video)

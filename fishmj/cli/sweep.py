@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_dir, print_json
 from fishmj.cli.train import _int_list
 from fishmj.errors import InputError
 from fishmj.paper import paper
@@ -40,9 +39,11 @@ def run(args) -> int:
         raise InputError(f"--jobs {args.jobs}: expected >= 1")
     if args.smooth < 1:
         raise InputError(f"--smooth {args.smooth}: expected >= 1")
-    out = Path(args.out)
-    jobs = sweep.plan(_int_list("--seeds", args.seeds), _int_list("--np", args.np), out,
-                      args.stack)
+    out = check_output_dir("--out", args.out)
+    nps = _int_list("--np", args.np)
+    if min(nps) < 0:
+        raise InputError(f"--np {args.np}: expected prediction steps >= 0")
+    jobs = sweep.plan(_int_list("--seeds", args.seeds), nps, out, args.stack)
     ran = {"status": {}, "wall_s": 0.0}
     if not args.plot_only:
         ran = sweep.run(jobs, ["--episodes", str(args.episodes), *args.train_args],

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+import pickle
 
 import torch
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, check_output_dir, print_json
 from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig, follower_defaults
 from fishmj.plants import PLANTS
@@ -78,19 +77,23 @@ def config_from_args(args) -> TrainConfig:
 
 
 def run(args) -> int:
-    from fishmj.pddpg.trainer import Trainer
+    from fishmj.pddpg.trainer import Trainer, resume_trainer
 
     if args.threads < 1:
         raise InputError(f"--threads {args.threads}: expected >= 1")
     torch.set_num_threads(args.threads)
-    cfg = config_from_args(args)
-    out = Path(args.out)
+    out = check_output_dir("--out", args.out)
     if args.resume:
-        saved = out / "config.json"
-        if not saved.is_file():
-            raise InputError(f"--resume: {saved} not found")
-        cfg = TrainConfig.from_dict(json.loads(saved.read_text()))
-    trainer = Trainer(cfg, out, resume=args.resume)
+        if not (out / "config.json").is_file():
+            raise InputError(f"--resume: {out / 'config.json'} not found")
+        try:
+            trainer = resume_trainer(out)
+        except (OSError, ValueError, KeyError, RuntimeError, pickle.UnpicklingError) as exc:
+            first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise InputError(f"--resume: {out} holds a damaged config or checkpoint ({first})"
+                             ) from None
+    else:
+        trainer = Trainer(config_from_args(args), out)
     status = trainer.run(progress=not args.no_progress)
     summary = {"status": status, **trainer.summary()}
     if args.json:

@@ -9,6 +9,7 @@ from typing import Literal
 
 import numpy as np
 
+from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.paper import paper
 from fishmj.params import TABLE1, FishParams
@@ -45,7 +46,9 @@ class Controller(ABC):
 
     name: str = "controller"
 
-    def __init__(self, role: Role = "follower", params: FishParams = TABLE1, dt: float = 0.1):
+    def __init__(
+        self, role: Role = "follower", params: FishParams = TABLE1, dt: float = CONTROL_PERIOD
+    ):
         self.role = role
         self.params = params
         self.dt = float(dt)

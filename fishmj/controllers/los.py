@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from fishmj.controllers.base import Controller, Role
+from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.geometry import target_error
 from fishmj.params import TABLE1, FishParams
 
@@ -32,7 +33,7 @@ class LOSController(Controller):
         self,
         role: Role = "follower",
         params: FishParams = TABLE1,
-        dt: float = 0.1,
+        dt: float = CONTROL_PERIOD,
         k_heading: float = 16.0,
         k_rate: float = 8.0,
         slow_distance: float = 0.3,

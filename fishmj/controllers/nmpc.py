@@ -38,7 +38,7 @@ import numpy as np
 
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.nmpc_problem import OCPConfig, make_solver
-from fishmj.dynamics import STATE_DIM
+from fishmj.dynamics import CONTROL_PERIOD, STATE_DIM
 from fishmj.errors import InputError
 from fishmj.geometry import wrap_angle
 from fishmj.paper import paper
@@ -78,7 +78,7 @@ class NMPCController(Controller):
         self,
         role: Role = "follower",
         params: FishParams = TABLE1,
-        dt: float = 0.1,
+        dt: float = CONTROL_PERIOD,
         horizon: int = HORIZON,
         Q: tuple[float, float, float] = Q,
         R: tuple[float, float] = R,

@@ -80,7 +80,7 @@ class PDDPGController(Controller):
             self._d_max = self.fixed_d_max or d_max_from_start(state[:2], target)
         seen = state
         if self.predict_at_test and self.n_p > 0 and abs(state[5]) > self.yaw_threshold:
-            seen = predict(state, self._last_torques, self.n_p)
+            seen = predict(state, self._last_torques, self.n_p, self.params, self.dt)
         obs = observe(seen, target, self._d_max)
         torques = to_torques(self.network_action(obs), float(self.meta["thrust_half_range"]),
                              float(self.meta["moment_limit"]))

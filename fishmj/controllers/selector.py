@@ -53,8 +53,8 @@ class SelectorController(Controller):
             raise InputError(f"horizon={horizon}: expected an integer >= 1")
         if not np.isfinite(overshoot_deg) or overshoot_deg < 0:
             raise InputError(f"overshoot_deg={overshoot_deg}: expected a finite angle >= 0")
-        self.primary = make_controller(primary, role=role)
-        self.secondary = make_controller(secondary, role=role)
+        self.primary = make_controller(primary, role=role, params=self.params, dt=self.dt)
+        self.secondary = make_controller(secondary, role=role, params=self.params, dt=self.dt)
         self.rule, self.use_secondary = rule, bool(use_secondary)
         self.horizon, self.hold = int(horizon), int(hold)
         self.overshoot = np.deg2rad(overshoot_deg)
@@ -89,7 +89,8 @@ class SelectorController(Controller):
             use_secondary = self._hold_left > 0
             self._hold_left = max(0, self._hold_left - 1)
         self.secondary_steps += int(use_secondary)
-        self._last_status = self.primary.stats[-1].status
+        acting = self.secondary if use_secondary else self.primary
+        self._last_status = acting.stats[-1].status
         return a_secondary if use_secondary else a_primary
 
     def summary(self) -> dict[str, float]:

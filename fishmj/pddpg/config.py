@@ -13,6 +13,7 @@ from typing import Literal
 
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
+from fishmj.geometry import POOL_SIZE
 from fishmj.paper import paper
 
 _P = paper()["pddpg"]
@@ -57,7 +58,7 @@ class TrainConfig:
     predictive_buffer: bool = True
     yaw_rate_threshold_deg_s: float = float(_P["yaw_rate_threshold_deg_s"])
     # Fix-point episodes (the training task; not printed in the paper).
-    pool_size: float = 8.0  # m, square pool [0, pool_size]^2; leaving it ends the episode
+    pool_size: float = POOL_SIZE  # m, square pool [0, pool_size]^2; leaving it ends the episode
     spawn_low: float = 1.0  # start and target x, y uniform in [spawn_low, spawn_high]
     spawn_high: float = 7.0
     min_target_distance: float = 1.0  # m between start and target

@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from fishmj.dynamics import rk4_step
+from fishmj.dynamics import CONTROL_PERIOD, rk4_step
 from fishmj.features import normalised_state
 from fishmj.geometry import target_error
+from fishmj.params import TABLE1, FishParams
 
 
 def observe(states: np.ndarray, targets: np.ndarray, d_max: np.ndarray | float) -> np.ndarray:
@@ -31,8 +32,9 @@ def to_torques(a: np.ndarray, thrust_half_range: float, moment_limit: float) -> 
     )
 
 
-def predict(state: np.ndarray, torques: np.ndarray, n_steps: int) -> np.ndarray:
+def predict(state: np.ndarray, torques: np.ndarray, n_steps: int, params: FishParams = TABLE1,
+            dt: float = CONTROL_PERIOD) -> np.ndarray:
     """Analytic-model state after ``n_steps`` control periods with ``torques`` held (eq 11)."""
     for _ in range(n_steps):
-        state = rk4_step(state, torques)
+        state = rk4_step(state, torques, params, dt)
     return state

@@ -11,10 +11,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fishmj.evaluation import SQUARE_WINDOW_S  # noqa: E402
-from fishmj.geometry import target_error  # noqa: E402
+from fishmj.geometry import POOL_SIZE, target_error  # noqa: E402
 from fishmj.runner import Episode  # noqa: E402
 
-POOL = (0.0, 8.0)
+POOL = (0.0, POOL_SIZE)
 
 
 def _save(fig, path: Path) -> str:

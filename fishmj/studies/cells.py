@@ -26,7 +26,7 @@ from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
 
-_VARIANT = re.compile(r"pddpg@np(\d+)(\+predict)?")
+VARIANT = re.compile(r"pddpg@np(\d+)(\+predict)?")  # pddpg@npN[+predict]
 
 
 def _factory_defaults(task: str) -> dict:
@@ -43,7 +43,7 @@ def default_time_limit(task: str) -> float:
 
 def check_controller(spec: str, option: str = "controller") -> str:
     """``spec`` if it names a controller or a PDDPG variant, else InputError naming ``option``."""
-    if spec not in CONTROLLERS and not _VARIANT.fullmatch(spec):
+    if spec not in CONTROLLERS and not VARIANT.fullmatch(spec):
         raise InputError(
             f"{option} {spec!r}: expected one of {', '.join(CONTROLLERS)} or pddpg@npN[+predict]"
         )
@@ -88,14 +88,14 @@ def expand_controllers(specs: list[str], policy_dir: Path | None = None) -> list
 
 def is_variant(spec: str) -> bool:
     """Whether ``spec`` names a PDDPG policy file by its N_p (so its cell needs ``policies``)."""
-    return _VARIANT.fullmatch(spec) is not None
+    return VARIANT.fullmatch(spec) is not None
 
 
 def build_controller(spec: str, role: str, policy_dir: Path | None = None) -> Controller:
     """The controller ``spec`` for a fish of ``role`` (variants read ``policy_dir``, None: the
     shipped policies; a follower without its own policy file of that N_p uses the leader's,
     which then swims with the leader's 0-6 N thrust range)."""
-    m = _VARIANT.fullmatch(spec)
+    m = VARIANT.fullmatch(spec)
     if m is None:
         return make_controller(spec, role=role)
     folder = policy_dir or shipped_policies()

@@ -12,7 +12,6 @@ model) help or hurt when that model is wrong?
 from __future__ import annotations
 
 import json
-import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.studies import plots
-from fishmj.studies.cells import default_time_limit, make_cell, run_cell
+from fishmj.studies.cells import VARIANT, default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
 
@@ -198,7 +197,7 @@ def n_p_effect(sens: dict[str, dict]) -> list[dict]:
     """The PDDPG variants' sensitivity rows by N_p (and test-time prediction), ascending."""
     rows = []
     for ctrl, v in sens.items():
-        m = re.fullmatch(r"pddpg@np(\d+)(\+predict)?", ctrl)
+        m = VARIANT.fullmatch(ctrl)
         if m:
             rows.append({"controller": ctrl, "n_p": int(m.group(1)),
                          "predict_at_test": bool(m.group(2)),

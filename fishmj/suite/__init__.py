@@ -18,10 +18,6 @@ BENCHMARKING = tuple(
     for domain, module in _DOMAINS.items()
     for task in module.SUITE.tagged("benchmarking")
 )
-PAPER = tuple(
-    (domain, task) for domain, module in _DOMAINS.items() for task in module.SUITE.tagged("paper")
-)
-TASKS_BY_DOMAIN = {domain: tuple(module.SUITE) for domain, module in _DOMAINS.items()}
 
 
 def task_names() -> list[str]:
@@ -40,7 +36,7 @@ def load(
     suite = _DOMAINS[domain_name].SUITE
     if task_name not in suite:
         raise InputError(
-            f"task {domain_name}/{task_name!r}: expected one of {', '.join(task_names())}"
+            f"task {domain_name + '/' + task_name!r}: expected one of {', '.join(task_names())}"
         )
     kwargs = dict(task_kwargs or {})
     if environment_kwargs is not None:

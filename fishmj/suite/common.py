@@ -25,13 +25,11 @@ from dm_control.utils import rewards
 from dm_env import specs
 
 from fishmj.controllers.base import Role, action_bounds
+from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.features import normalised_state, reward_terms
-from fishmj.geometry import target_error
+from fishmj.geometry import POOL_SIZE, target_error
 from fishmj.suite.physics import FishPhysics
-
-POOL_SIZE = 8.0  # m: the paper's coordinates run 0-8 m (Sec. 4.2)
-CONTROL_PERIOD = 0.1  # s, Sec. 4
 
 
 def check_positive(name: str, value: float) -> float:
@@ -113,7 +111,8 @@ class TargetTask(base.Task):
         self._low = np.array([b[0] for b in bounds])
         self._high = np.array([b[1] for b in bounds])
         self._d_max = np.ones(len(self.controlled))
-        self._prev_phi_norm = np.zeros(len(self.controlled))
+        self._prev_phi_norm: np.ndarray | None = None
+        self._last_phi_norm = np.zeros(len(self.controlled))
 
     # ----- subclass hooks -------------------------------------------------------------
     def _start_states(self) -> np.ndarray:
@@ -161,7 +160,7 @@ class TargetTask(base.Task):
         physics.reset_fish(self._start_states())
         self._update_targets(physics)
         self._d_max = self._d_max_at_start(physics)
-        self._prev_phi_norm = self.normalised(physics)[:, 1]
+        self._prev_phi_norm = None  # r3 = 0 on the first observation
         self._show_targets(physics)
         super().initialize_episode(physics)
 
@@ -180,7 +179,7 @@ class TargetTask(base.Task):
         return self._low + (a + 1.0) * 0.5 * (self._high - self._low)
 
     def before_step(self, action, physics: FishPhysics) -> None:
-        self._prev_phi_norm = self.normalised(physics)[:, 1]
+        self._prev_phi_norm = self._last_phi_norm  # phi~' of eq 10: what the agent last saw
         full = np.zeros((physics.n_fish, 2))
         full[self.controlled] = self.physical_action(action)
         for i, a in self._scripted_actions(physics).items():
@@ -223,7 +222,9 @@ class TargetTask(base.Task):
         targets = self._targets(physics)
         d, phi = target_error(states, targets)
         norm = normalised_state(d, phi, self._d_max)
-        terms = reward_terms(norm, self._prev_phi_norm)
+        prev = norm[:, 1] if self._prev_phi_norm is None else self._prev_phi_norm
+        terms = reward_terms(norm, prev)
+        self._last_phi_norm = norm[:, 1].copy()
         obs = collections.OrderedDict()
         obs["state"] = states.reshape(self._shape(6))
         obs["target"] = targets.reshape(self._shape(2))

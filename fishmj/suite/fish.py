@@ -8,7 +8,8 @@ Tasks (choices the paper leaves open are named arguments, defaults stated here):
   printed; we use start (2, 2), target (6, 6) (bearing 45 deg, so the fish must turn 145 deg),
   with a small start jitter (``start_jitter`` = 0.05 m, 1 deg) so seeds differ.
 * ``circle``: Sec. 4.2.2's moving target: 200 points on the circle centre (4, 4), radius 2,
-  followed counter-clockwise from (6, 4), switching at 0.3 m; start near (6, 3) heading north
+  followed counter-clockwise, the first 1.8 deg past (6, 4) and the last at (6, 4) (one lap),
+  switching at 0.3 m; start near (6, 3) heading north
   (jitter 0.2 m, 10 deg); 45 s (about one lap at full thrust); d_max held at 6 m as in Sec. 4.2.3.
 """
 

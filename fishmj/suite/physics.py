@@ -35,6 +35,7 @@ class FishPhysics(dm_mujoco.Physics):
         physics.plant = plant
         physics._action = np.zeros((n_fish, 2))
         physics.plant_name = plant_name
+        physics._index = mjcf.FishIndex.of(model)  # name lookups once, not every step
         return physics
 
     @property
@@ -61,7 +62,7 @@ class FishPhysics(dm_mujoco.Physics):
         self._sync()
 
     def _sync(self) -> None:
-        mjcf.set_states(self.model.ptr, self.data.ptr, self.plant.state)
+        mjcf.set_states(self.model.ptr, self.data.ptr, self.plant.state, self._index)
         self.data.time = self.plant.time
 
     def fish_states(self) -> np.ndarray:

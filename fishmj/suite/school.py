@@ -70,13 +70,22 @@ class School(TargetTask):
         self.tracker = WaypointTracker(self.layout.waypoints, self.layout.switch_distance)
         self.start_jitter = tuple(float(j) for j in start_jitter)
         self.d_max = check_positive("d_max", d_max)
+        self._episode, self._targets_key = 0, None
+        self._targets_cache = np.zeros((self.n_fish, 2))
 
     @property
     def n_fish(self) -> int:
         return 1 + self.n_followers
 
     def all_targets(self, physics: FishPhysics) -> np.ndarray:
-        """Targets of every fish (n_fish, 2): the leader's waypoint, then eq (1) points."""
+        """Targets of every fish (n_fish, 2): the leader's waypoint, then eq (1) points (computed
+        once per step: they change only when the plant steps or the waypoint switches)."""
+        key = (self._episode, physics.plant.steps, self.tracker.index)
+        if self._targets_key != key:
+            self._targets_cache, self._targets_key = self._compute_targets(physics), key
+        return self._targets_cache.copy()
+
+    def _compute_targets(self, physics: FishPhysics) -> np.ndarray:
         leader = physics.fish_states()[0]
         follow = follower_targets(
             leader,
@@ -87,6 +96,7 @@ class School(TargetTask):
         return np.vstack([self.tracker.target[None], follow])
 
     def _start_states(self) -> np.ndarray:
+        self._episode += 1
         self.tracker.reset()
         if self.leader_controller is not None:
             self.leader_controller.reset()
