@@ -51,7 +51,7 @@ def identified(cal: FluidCalibration, seed: int = 0) -> FishParams:
 
 
 def calibrate(
-    initial: FluidCalibration = INITIAL, seed: int = 0, max_evals: int = 300
+    initial: FluidCalibration = INITIAL, seed: int = 0, max_evals: int = 200
 ) -> tuple[FluidCalibration, FishParams]:
     """Least-squares fit of the plant's fluid so that its identified parameters match Table 1."""
     x0 = np.log(np.clip(to_vector(initial), LOWER, UPPER))
