@@ -69,3 +69,21 @@ class FishGymEnv(gymnasium.Env):
 def make(task: str, **kwargs) -> FishGymEnv:
     """``FishGymEnv(task, **kwargs)``; ``kwargs`` are task kwargs plus ``render_mode``."""
     return FishGymEnv(task, **kwargs)
+
+
+def env_id(task: str) -> str:
+    """The gymnasium id of a suite task: ``fish/cruise`` -> ``fishmj/fish-cruise-v0``."""
+    return "fishmj/" + task.replace("/", "-") + "-v0"
+
+
+def register_all() -> list[str]:
+    """Register every single-agent suite task with gymnasium (``gymnasium.make(env_id(t))``)."""
+    ids = []
+    for domain, name in suite.ALL_TASKS:
+        task = f"{domain}/{name}"
+        if suite.load(domain, name, task_kwargs={"random": 0}).task.n_controlled != 1:
+            continue
+        if env_id(task) not in gymnasium.registry:
+            gymnasium.register(env_id(task), entry_point=FishGymEnv, kwargs={"task": task})
+        ids.append(env_id(task))
+    return ids

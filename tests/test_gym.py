@@ -1,5 +1,6 @@
 """The gymnasium view passes gymnasium's env_checker on every single-agent task."""
 
+import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -16,8 +17,9 @@ SINGLE = [
 
 @pytest.mark.parametrize("task", SINGLE)
 def test_env_checker(task):
-    env = gym.make(task, render_mode="rgb_array")
-    check_env(env, skip_render_check=False)
+    gym.register_all()
+    env = gymnasium.make(gym.env_id(task), render_mode="rgb_array").unwrapped
+    check_env(env)
     obs, _ = env.reset(seed=4)
     again, _ = env.reset(seed=4)
     np.testing.assert_array_equal(obs["state"], again["state"])
