@@ -7,7 +7,7 @@ import torch
 
 from fishmj.dynamics import rk4_step
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import FixPointEnv
+from fishmj.pddpg.env import FixPointEnv, draw_episode
 from fishmj.pddpg.observation import observe, to_torques
 
 
@@ -111,3 +111,24 @@ def test_predictive_buffer_switch_off_stores_the_real_step():
     tr = env.step(a)
     real = observe(rk4_step(s_t, to_torques(a[0], 3.0, 6.0)), np.array([6.0, 6.0]), 5.0)
     assert not tr["predicted"][0] and np.array_equal(tr["next_obs"][0], real)
+
+
+def test_moving_target_moves_turns_and_stays_in_the_spawn_square():
+    cfg = TrainConfig(plant="analytic", target_speed=0.3, target_turn_prob=0.2,
+                      terminate_on_success=False)
+    env = FixPointEnv(cfg, [torch.Generator().manual_seed(3)])
+    start = env.targets.copy()
+    headings = set()
+    for _ in range(200):
+        env.step(np.zeros((1, 2)))
+        assert np.all(env.targets >= cfg.spawn_low) and np.all(env.targets <= cfg.spawn_high)
+        assert math.isclose(np.hypot(*env.target_vel[0]), 0.3)
+        headings.add(tuple(np.round(env.target_vel[0], 6)))
+    assert not np.allclose(env.targets, start) and len(headings) > 2
+
+
+def test_static_targets_draw_no_extra_random_numbers():
+    g1, g2 = torch.Generator().manual_seed(5), torch.Generator().manual_seed(5)
+    FixPointEnv(TrainConfig(plant="analytic"), [g1])
+    draw_episode(TrainConfig(), g2)
+    assert torch.rand(1, generator=g1).item() == torch.rand(1, generator=g2).item()

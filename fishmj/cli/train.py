@@ -45,6 +45,8 @@ def add_parser(sub) -> None:
                    help="steps of uniform random actions before the first update")
     p.add_argument("--d-max", type=float, default=None,
                    help="hold d_max (m) instead of eq 8; None: eq 8 (leader) or 6 m (follower)")
+    p.add_argument("--target-speed", type=float, default=d.target_speed,
+                   help="m/s: train on a target swimming at this speed (0: static, the paper)")
     p.add_argument("--no-predictive-buffer", action="store_true",
                    help="store the real next state always (Algorithm 1's rule off)")
     p.add_argument("--no-terminate-on-success", action="store_true",
@@ -72,6 +74,7 @@ def config_from_args(args) -> TrainConfig:
         checkpoint_every=args.checkpoint_every, bf16=args.bf16,
         terminate_on_success=not args.no_terminate_on_success,
         predictive_buffer=not args.no_predictive_buffer,
+        target_speed=args.target_speed,
         **kw,
     )
 

@@ -67,6 +67,11 @@ class TrainConfig:
     # target until the step limit (station keeping, non-terminal), Done then meaning "reached".
     terminate_on_success: bool = True
     d_max: float | None = None  # None: eq (8) per episode; a number holds it (6 m, Sec. 4.2.3)
+    # Moving targets (ours; the paper trains on static targets only): the target swims at
+    # ``target_speed`` m/s (0: static) and turns by +-90 deg with probability ``target_turn_prob``
+    # per step, bouncing off the spawn square's edges -- a stand-in for a leader's eq (1) point.
+    target_speed: float = 0.0
+    target_turn_prob: float = 0.01
     # Bookkeeping.
     checkpoint_every: int = 50  # episodes (per slot)
 
@@ -92,6 +97,8 @@ class TrainConfig:
             "d_max": self.d_max is None or (math.isfinite(self.d_max) and self.d_max > 0),
             "checkpoint_every": self.checkpoint_every >= 1,
             "spawn_high": self.spawn_low < self.spawn_high <= self.pool_size,
+            "target_speed": math.isfinite(self.target_speed) and self.target_speed >= 0,
+            "target_turn_prob": 0 <= self.target_turn_prob <= 1,
         }
         for name, ok in checks.items():
             if not ok:

@@ -10,6 +10,9 @@ ends the episode, but as a *truncation* (the critic bootstraps through it), so t
 all-negative rewards escaping the pool can never look better than reaching the target; so does
 the step limit.
 
+With ``target_speed > 0`` the target moves (see :class:`TrainConfig`): it is advanced right after
+the plant's step, so the stored next observation and Done refer to where it has moved.
+
 The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`FixPointEnv.step`: after
 acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
 taken symmetric) and N_p > 0, the stored next state is the analytic prediction N_p steps from the
@@ -56,6 +59,7 @@ class FixPointEnv:
         self.k = len(self.nps)
         self.plants = [make_plant(cfg.plant, n_fish=1) for _ in range(self.k)]
         self.targets = np.zeros((self.k, 2))
+        self.target_vel = np.zeros((self.k, 2))
         self.d_max = np.ones(self.k)
         self.t = np.zeros(self.k, dtype=np.int64)
         self.yaw_threshold = math.radians(cfg.yaw_rate_threshold_deg_s)
@@ -68,6 +72,9 @@ class FixPointEnv:
         self.plants[k].reset(start)
         self.targets[k] = target
         c = self.cfg
+        if c.target_speed > 0:  # static targets draw nothing more (old runs stay reproducible)
+            heading = 2 * math.pi * self._uniform(k)
+            self.target_vel[k] = c.target_speed * np.array([math.cos(heading), math.sin(heading)])
         self.d_max[k] = c.d_max if c.d_max is not None else d_max_from_start(start[:2], target)
         self.t[k] = 0
 
@@ -90,6 +97,8 @@ class FixPointEnv:
             plant.step(tau[None])
         s_next = self.states()
         self.t += 1
+        if c.target_speed > 0:
+            self._move_targets()
         d_sg = np.hypot(*(self.targets - s_next[:, :2]).T)
         success = d_sg < c.success_distance
         terminal = success & c.terminate_on_success
@@ -118,10 +127,30 @@ class FixPointEnv:
             self.reset_slot(k)
         return out
 
+    def _uniform(self, k: int) -> float:
+        """One U(0, 1) draw from slot k's generator."""
+        return torch.rand(1, generator=self.gens[k], dtype=torch.float64).item()
+
+    def _move_targets(self) -> None:
+        """One control period of target motion: random right-angle turns, bounces at the edges."""
+        c = self.cfg
+        for k in range(self.k):
+            if self._uniform(k) < c.target_turn_prob:
+                vx, vy = self.target_vel[k]
+                left = self._uniform(k) < 0.5
+                self.target_vel[k] = (-vy, vx) if left else (vy, -vx)
+        self.targets += self.target_vel * self.plants[0].dt
+        for axis in range(2):
+            low = self.targets[:, axis] < c.spawn_low
+            high = self.targets[:, axis] > c.spawn_high
+            self.target_vel[low | high, axis] *= -1.0
+            self.targets[:, axis] = np.clip(self.targets[:, axis], c.spawn_low, c.spawn_high)
+
     def state_dict(self) -> dict[str, torch.Tensor]:
         return {
             "env.states": torch.from_numpy(np.concatenate([p.state for p in self.plants])),
             "env.targets": torch.from_numpy(self.targets.copy()),
+            "env.target_vel": torch.from_numpy(self.target_vel.copy()),
             "env.d_max": torch.from_numpy(self.d_max.copy()),
             "env.t": torch.from_numpy(self.t.copy()),
         }
@@ -130,5 +159,7 @@ class FixPointEnv:
         for p, s in zip(self.plants, sd["env.states"].numpy()):
             p.reset(s)
         self.targets = sd["env.targets"].numpy().copy()
+        vel = sd.get("env.target_vel")  # absent in checkpoints of static-target runs
+        self.target_vel = np.zeros((self.k, 2)) if vel is None else vel.numpy().copy()
         self.d_max = sd["env.d_max"].numpy().copy()
         self.t = sd["env.t"].numpy().copy()
