@@ -16,7 +16,7 @@ def test_reproduce_quick_analytic(tmp_path, capsys):
     assert set(result["training"]) == {"0", "3", "5", "8", "10"}
     assert 0.25 < r["circle"]["steady_distance_m"] < 0.45
     for form in ("rigid", "printed"):
-        for c in ("pddpg", "pddpg_keep", "nmpc", "selector"):
+        for c in ("pddpg", "pddpg_keep", "pddpg_moving", "nmpc", "selector"):
             f = r[f"square_{form}"][c]["followers"][0]
             assert f["controller"] == c and f["phi_rmse_deg"] >= f["phi_mae_deg"] > 0
     report = (out / "report.md").read_text()

@@ -100,7 +100,8 @@ def run(args) -> int:
         "near (6, 3) heading north; steady distance = mean d_sg over t >= 10 s.",
         "Square (Figs 9-11): school/square with one follower at d_f = 0.5 m, phi_f = 135 deg "
         "behind the shipped PDDPG leader; one mission per follower controller (PDDPG; "
-        "'pddpg_keep', the station-keeping PDDPG follower; NMPC; the event-triggered selector) "
+        "'pddpg_keep', the station-keeping PDDPG follower; 'pddpg_moving', trained on moving "
+        "targets; NMPC; the event-triggered selector) "
         "and per eq (1) form: 'rigid' (phi_l + phi_f, fishmj's default, the follower keeps its "
         "place beside the leader) and 'printed' (phi_f - phi_l as the paper prints it: the "
         "offset mirrors at every turn, so the follower crosses sides and swims farther); "

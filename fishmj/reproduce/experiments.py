@@ -4,7 +4,8 @@ Choices stated (the paper does not print them): the fix-point case is ``fish/cru
 (start (2, 2), yaw -100 deg, target (6, 6)); the circle is ``fish/circle`` (start near (6, 3)
 heading north); the square school runs one follower at the paper's d_f = 0.5 m, phi_f = 135 deg
 per mission behind a PDDPG leader: a PDDPG follower, the station-keeping PDDPG follower of
-policies/README.md, an NMPC follower and the event-triggered selector, each with eq (1) in both
+policies/README.md, the one trained on moving targets, an NMPC follower and the event-triggered
+selector, each with eq (1) in both
 forms (the printed one is how the paper's numbers are best matched, see the report). Every run
 uses seed ``seed``, so the start jitter is the same for each controller.
 """
@@ -55,9 +56,11 @@ def circle(plant: str, seed: int = 0) -> tuple[Episode, dict]:
 
 
 KEEP_FOLLOWER = POLICY_DIR / "follower_np5_keep.npz"  # trained to hold station (README)
+MOVING_FOLLOWER = POLICY_DIR / "follower_np5_moving.npz"  # trained on moving targets (README)
 SQUARE_FOLLOWERS: dict[str, Callable[[], Controller]] = {
     "pddpg": lambda: make_controller("pddpg", role="follower"),
     "pddpg_keep": lambda: PDDPGController(role="follower", policy=KEEP_FOLLOWER),
+    "pddpg_moving": lambda: PDDPGController(role="follower", policy=MOVING_FOLLOWER),
     "nmpc": lambda: make_controller("nmpc", role="follower"),
     "selector": lambda: make_controller("selector", role="follower"),
 }

@@ -32,11 +32,12 @@ def comparison_rows(results: dict) -> list[tuple[str, object, dict]]:
     rows.append(("circle steady following distance (m)", ref["circle_steady_distance"],
                  per_plant(lambda r: r["circle"]["steady_distance_m"])))
     for form in ("rigid", "printed"):
-        for c in ("pddpg", "pddpg_keep", "nmpc", "selector"):
+        for c in ("pddpg", "pddpg_keep", "pddpg_moving", "nmpc", "selector"):
             for key, label, ref_key in (
                 ("path_length_m", "follower path (m)", "follower_path"),
                 ("phi_rmse_deg", "phi_sg RMSE 10-20 s (deg)", "phi_rmse_deg"),
                 ("phi_mae_deg", "phi_sg MAE 10-20 s (deg)", "phi_mae_deg"),
+                ("mean_distance_m", "mean d_sg 10-20 s (m)", "-"),
             ):
                 rows.append((
                     f"square ({form} eq 1) {label}, {c}", ref.get(f"square_{ref_key}_{c}"),
