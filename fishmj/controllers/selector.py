@@ -11,10 +11,11 @@
 
 Default pairing: PDDPG as primary and NMPC, which plans through the turn with the model, as
 the secondary when holding PDDPG's action is predicted to overshoot. On ``school/square`` (one
-135 deg follower behind a PDDPG leader, seed 0) this beat both pure strategies in 3 of the 4
-plant x eq (1) form cases (phi_sg RMSE 34.5 vs 52.0 / 40.9 deg on the analytic plant, rigid
-form; 9.6 vs 11.2 / 31.6 deg on ``mujoco``, printed form) and lost on ``mujoco`` with the rigid
-form (57.0 vs 39.3 / 53.0); ``fishmj reproduce`` reports it beside both.
+135 deg follower behind a PDDPG leader, seed 0; ``fishmj reproduce --quick``) it beat both pure
+strategies in 2 of the 4 plant x eq (1) form cases (phi_sg RMSE 34.5 vs 52.0 / 40.9 deg on the
+analytic plant, rigid form; 9.6 vs 11.2 / 31.6 deg on ``mujoco``, printed form), tied on the
+analytic plant with the printed form (16.3 vs 16.1 / 16.3) and lost on ``mujoco`` with the rigid
+form (57.0 vs 39.3 / 53.0).
 """
 
 from __future__ import annotations
