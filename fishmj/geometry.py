@@ -28,6 +28,15 @@ def target_error(pose: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.n
     return np.hypot(dx, dy), wrap_angle(np.arctan2(dy, dx) - pose[..., 2])
 
 
+def circle_points(center, radius: float, n: int, first: int = 0) -> np.ndarray:
+    """``n`` points (n, 2) evenly spaced counter-clockwise on a circle, starting ``first``
+    steps of 2 pi / n past angle 0."""
+    angles = 2.0 * np.pi * (np.arange(n) + first) / n
+    return np.asarray(center, dtype=float) + radius * np.column_stack(
+        [np.cos(angles), np.sin(angles)]
+    )
+
+
 def follower_targets(
     leader_pose: np.ndarray,
     d_f: np.ndarray | float,

@@ -20,12 +20,14 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from fishmj.dynamics import rk4_step
+from fishmj.geometry import POOL_SIZE
+from fishmj.paper import paper
 from fishmj.params import FishParams
 from fishmj.plants.base import Plant
 
-POOL_CENTRE = (4.0, 4.0)
-TAU_U = (0.0, 8.0)
-TAU_R = (-6.0, 6.0)
+POOL_CENTRE = (POOL_SIZE / 2, POOL_SIZE / 2)
+TAU_U = tuple(paper()["actions"]["follower_thrust"])  # the widest thrust range, 0-8 N
+TAU_R = tuple(paper()["actions"]["yaw_moment"])
 
 
 @dataclass(frozen=True)

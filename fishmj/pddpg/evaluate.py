@@ -16,6 +16,7 @@ import numpy as np
 import torch
 
 from fishmj.controllers.base import Controller
+from fishmj.geometry import circle_points
 from fishmj.paper import paper
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import draw_episode
@@ -52,8 +53,7 @@ def fix_point(
 def circle(make: Callable[[], Controller], plant: str = "mujoco", steps: int = 1000) -> dict:
     """Points of the Sec. 4.2.2 circle reached in ``steps`` control periods, steady distance."""
     sc = paper()["scenarios"]["circle"]
-    angles = 2 * np.pi * np.arange(sc["points"]) / sc["points"]
-    pts = np.asarray(sc["center"]) + sc["radius"] * np.stack([np.cos(angles), np.sin(angles)], 1)
+    pts = circle_points(sc["center"], sc["radius"], sc["points"])
     sim = make_plant(plant, n_fish=1)
     ctrl = make()
     sim.reset(np.array([*sc["center"], 0.0, 0.0, 0.0, 0.0]))

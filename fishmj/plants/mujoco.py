@@ -17,7 +17,7 @@ import numpy as np
 
 from fishmj.dynamics import CONTROL_PERIOD, STATE_DIM
 from fishmj.errors import InputError
-from fishmj.mjcf import FishIndex, build_model, get_states, set_states
+from fishmj.mjcf import FishIndex, Knobs, build_model, get_states, set_states
 from fishmj.plants.base import Plant
 
 
@@ -67,7 +67,7 @@ class MujocoPlant(Plant):
             raise InputError(f"n_fish={n_fish}: the model holds {self.index.n_fish} fish")
         self.substeps = max(1, round(self.dt / model.opt.timestep))
         model.opt.timestep = self.dt / self.substeps
-        self._tail = knobs.get("tail_hz", 0.0), knobs.get("tail_amp", 0.35)
+        self._tail = knobs.get("tail_hz", Knobs.tail_hz), knobs.get("tail_amp", Knobs.tail_amp)
         self._queue: deque[np.ndarray] = deque()
         self.reset()
 

@@ -20,6 +20,7 @@ from dm_control.utils import containers
 
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
+from fishmj.geometry import circle_points
 from fishmj.paper import paper
 from fishmj.suite.common import (
     TargetTask,
@@ -99,10 +100,8 @@ class Circle(TargetTask):
         radius = check_positive("radius", radius)
         if int(points) != points or points < 3:
             raise InputError(f"points={points}: expected an integer >= 3")
-        angles = 2.0 * np.pi * np.arange(1, int(points) + 1) / int(points)
-        center = np.asarray(center, dtype=float)
         self.tracker = WaypointTracker(
-            center + radius * np.column_stack([np.cos(angles), np.sin(angles)]), switch_distance
+            circle_points(center, radius, int(points), first=1), switch_distance
         )
         self.start = check_pose("start", start)
         self.start_jitter = tuple(float(j) for j in start_jitter)
