@@ -13,7 +13,9 @@ follower's held d_max, 6 m in Sec. 4.2.3).
 ``predict_at_test`` is the test-time use of the predicted state (Sec. 3.1.4): when |r| exceeds
 the policy's yaw-rate threshold, the actor is fed the analytic model's state N_p steps ahead
 from the current state with the previous action held (the action to be chosen is not known
-yet). Default on: with the shipped leader on the ``mujoco`` plant it cut the mean time to a
+yet), towards the target as the policy was trained to see it there (its ``predict_target``
+meta: held, or moved along its estimated velocity).
+Default on: with the shipped leader on the ``mujoco`` plant it cut the mean time to a
 fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circle, reached 479
 instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
 fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
@@ -29,7 +31,13 @@ import numpy as np
 from fishmj.controllers.base import Controller, Role
 from fishmj.features import d_max_from_start
 from fishmj.pddpg.checkpoint import load_policy
-from fishmj.pddpg.observation import TargetVelocity, observe, predict, to_torques
+from fishmj.pddpg.observation import (
+    TargetVelocity,
+    observe,
+    predict,
+    predicted_target,
+    to_torques,
+)
 from fishmj.resources import data_path
 
 POLICY_DIR = data_path("policies")
@@ -62,6 +70,7 @@ class PDDPGController(Controller):
         self.yaw_threshold = math.radians(float(self.meta["yaw_rate_threshold_deg_s"]))
         self.predict_at_test = predict_at_test
         self.observation = str(self.meta["observation"])
+        self.predict_target = str(self.meta["predict_target"])
         self._velocity = TargetVelocity(self.dt)
         self.reset()
 
@@ -87,12 +96,13 @@ class PDDPGController(Controller):
         if self._target is None or not np.array_equal(target, self._target):
             self._target = target.copy()
             self._d_max = self.fixed_d_max or d_max_from_start(state[:2], target)
-        seen = state
+        seen, seen_target = state, target
         if self.predict_at_test and self.n_p > 0 and abs(state[5]) > self.yaw_threshold:
             seen = predict(state, self._last_torques, self.n_p, self.params, self.dt)
+            seen_target = predicted_target(target, velocity, self.n_p, self.predict_target, self.dt)
         obs = observe(
             seen,
-            target,
+            seen_target,
             self._d_max,
             None if self.observation == "paper" else velocity,
             own_velocity=self.observation == "velocities",

@@ -20,7 +20,7 @@ import numpy as np
 import torch
 
 from fishmj.errors import InputError
-from fishmj.pddpg.observation import OBSERVATIONS
+from fishmj.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 
 # What a controller reads besides the weights (fishmj.controllers.pddpg); d_max may be NaN.
 POLICY_META = ("n_p", "thrust_half_range", "moment_limit", "d_max", "yaw_rate_threshold_deg_s")
@@ -101,6 +101,11 @@ def _check_actor(path: Path, layers: list[np.ndarray], meta: dict) -> None:
     if observation not in OBSERVATIONS:
         raise InputError(
             f"{path}: observation={observation!r}: expected one of {', '.join(OBSERVATIONS)}"
+        )
+    rule = meta.setdefault("predict_target", "hold")
+    if rule not in PREDICT_TARGETS:
+        raise InputError(
+            f"{path}: predict_target={rule!r}: expected one of {', '.join(PREDICT_TARGETS)}"
         )
     width = OBSERVATIONS[observation]
     for i in range(0, len(layers), 2):

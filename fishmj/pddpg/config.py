@@ -15,7 +15,7 @@ from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import POOL_SIZE
 from fishmj.paper import paper
-from fishmj.pddpg.observation import OBSERVATIONS
+from fishmj.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 
 _P = paper()["pddpg"]
 _A = paper()["actions"]
@@ -93,6 +93,12 @@ class TrainConfig:
     # fishmj/pddpg/observation.py), so a follower can match a moving point's speed;
     # "velocities" adds the fish's own (u, v) as well, so the closing speed is observable.
     observation: Literal["paper", "target_velocity", "velocities"] = "paper"
+    # Where a predicted transition (and the test-time prediction) puts the target: "hold" (the
+    # paper; its targets are static) keeps the target of the real step, so against a moving
+    # target the fish's N_p-step prediction looks N_p - 1 periods closer than it can be and
+    # the learned thrust falls short; "velocity" (ours) moves the target along its estimated
+    # velocity for the same N_p periods (docs/choices.md).
+    predict_target: Literal["hold", "velocity"] = "hold"
     # Bookkeeping.
     checkpoint_every: int = 50  # episodes (per slot)
 
@@ -127,6 +133,7 @@ class TrainConfig:
             and 0 < self.leader_thrust_scale[0] <= self.leader_thrust_scale[1] <= 1,
             "keep_distance": math.isfinite(self.keep_distance) and self.keep_distance >= 0,
             "observation": self.observation in OBSERVATIONS,
+            "predict_target": self.predict_target in PREDICT_TARGETS,
         }
         for name, ok in checks.items():
             if not ok:

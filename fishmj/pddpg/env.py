@@ -17,7 +17,9 @@ The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`FixPointEnv
 acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
 taken symmetric) and N_p > 0, the stored next state is the analytic prediction N_p steps from the
 plant's full state s_t (the one a_t was chosen in) with a_t held, normalised with the episode's
-d_max. Its reward is eq (10) on that predicted state with phi~' = phi~(s_t), the same convention as
+d_max, towards the target of the real step (``predict_target="hold"``) or that target moved on
+along its velocity for the remaining N_p - 1 periods (``"velocity"``).
+Its reward is eq (10) on that predicted state with phi~' = phi~(s_t), the same convention as
 an ordinary transition (reward of s' against the state the transition starts from). The terminal
 flag is the real outcome of the plant's step.
 """
@@ -31,7 +33,7 @@ import torch
 
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.observation import observe, predict, to_torques
+from fishmj.pddpg.observation import observe, predict, predicted_target, to_torques
 from fishmj.plants import make_plant
 from fishmj.suite.fish import sample_fixpoint
 
@@ -81,13 +83,16 @@ class FixPointEnv:
         """Observed full states (K, 6)."""
         return np.concatenate([p.observe() for p in self.plants])
 
-    def _observe(self, states: np.ndarray, target_vel: np.ndarray) -> np.ndarray:
-        """Observations (K, obs_dim) of ``states`` towards the current targets; the target
-        velocity (the random walk's, or follow episodes' finite differences) only for the
-        ``target_velocity`` observation."""
+    def _observe(
+        self, states: np.ndarray, target_vel: np.ndarray, targets: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Observations (K, obs_dim) of ``states`` towards ``targets`` (default: the current
+        ones); the target velocity (the random walk's, or follow episodes' finite differences)
+        only for the ``target_velocity`` and ``velocities`` observations."""
         obs = self.cfg.observation
         vel = None if obs == "paper" else target_vel
-        return observe(states, self.targets, self.d_max, vel, own_velocity=obs == "velocities")
+        targets = self.targets if targets is None else targets
+        return observe(states, targets, self.d_max, vel, own_velocity=obs == "velocities")
 
     def obs(self) -> np.ndarray:
         """Normalised observations (K, obs_dim)."""
@@ -115,11 +120,14 @@ class FixPointEnv:
             & (np.array(self.nps) > 0)
             & c.predictive_buffer
         )
-        stored = s_next.copy()
+        stored, stored_targets = s_next.copy(), self.targets.copy()
         for k in np.flatnonzero(predicted):
             stored[k] = predict(s_t[k], torques[k], self.nps[k])
+            stored_targets[k] = predicted_target(
+                self.targets[k], self.target_vel[k], self.nps[k] - 1, c.predict_target
+            )
         real_next_obs = self._observe(s_next, self.target_vel)
-        next_obs = self._observe(stored, self.target_vel)
+        next_obs = self._observe(stored, self.target_vel, stored_targets)
         out = {
             "obs": obs,
             "act": np.asarray(net_action, float),

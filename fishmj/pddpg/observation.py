@@ -25,6 +25,7 @@ from fishmj.geometry import target_error
 from fishmj.params import TABLE1, FishParams
 
 OBSERVATIONS: dict[str, int] = {"paper": 2, "target_velocity": 4, "velocities": 6}  # inputs
+PREDICT_TARGETS = ("hold", "velocity")  # where a prediction N_p periods ahead puts the target
 V_NORM = 0.5  # m/s: about the follower's top speed (0.465 m/s at 8 N, analytic)
 K_V = 10.0  # scale-up of the normalised velocity, like eq (9)'s k1
 V_JUMP = 2.0  # m/s: a faster apparent target motion is a target switch, not motion
@@ -81,6 +82,17 @@ def to_torques(a: np.ndarray, thrust_half_range: float, moment_limit: float) -> 
     """Network action (..., 2) in [-1, 1] -> (tau_u, tau_r) with the bilateral thrust shift."""
     a = np.asarray(a, float)
     return np.stack([thrust_half_range * (a[..., 0] + 1.0), moment_limit * a[..., 1]], axis=-1)
+
+
+def predicted_target(
+    target: np.ndarray, velocity: np.ndarray, periods: float, rule: str, dt: float = CONTROL_PERIOD
+) -> np.ndarray:
+    """The target ``periods`` control periods on: held (``"hold"``, the paper's static targets)
+    or moved along its estimated ``velocity`` (``"velocity"``)."""
+    target = np.asarray(target, float)
+    if rule == "hold":
+        return target
+    return target + np.asarray(velocity, float) * (periods * dt)
 
 
 def predict(

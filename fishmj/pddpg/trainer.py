@@ -183,6 +183,7 @@ class Trainer:
             "d_max": float("nan") if c.d_max is None else c.d_max,
             "yaw_rate_threshold_deg_s": c.yaw_rate_threshold_deg_s,
             "observation": c.observation,
+            "predict_target": c.predict_target,
         }
 
     def save(self) -> None:
