@@ -1,8 +1,8 @@
 """Stable-Baselines3 on ``fish/cruise`` through the gymnasium view: train, then evaluate.
 
-Trains ``--algo`` (TD3 by default: SB3's defaults plus discount 0.98, Gaussian action noise 0.1
-and 5000 random warm-up steps) for ``--steps`` environment steps on ``gymnasium.make(
-"fishmj/fish-cruise-v0", plant=...)``, then runs ``--episodes-eval`` deterministic episodes on
+Trains ``--algo`` (TD3 by default: SB3's defaults, discount ``--gamma`` 0.99 included, plus
+Gaussian action noise 0.1 and 5000 random warm-up steps) for ``--steps`` environment steps on
+``gymnasium.make("fishmj/fish-cruise-v0", plant=...)``, then runs ``--episodes-eval`` deterministic episodes on
 seeds the training never saw (``seed + 1000 + i``) and reports the success rate
 (``info["is_success"]`` on the last step) and the mean return. The task, its reward and its
 episode ends are the suite's defaults. ``--obs``: ``egocentric`` (default) feeds the policy the
@@ -59,7 +59,7 @@ def make_env(plant: str, obs: str) -> gymnasium.Env:
     )
 
 
-def train(algo: str, steps: int, plant: str, obs: str, seed: int):
+def train(algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float):
     """The trained model and the training wall time in s."""
     env = make_env(plant, obs)
     noise = None if algo == "sac" else NormalActionNoise(np.zeros(2), 0.1 * np.ones(2))
@@ -68,7 +68,7 @@ def train(algo: str, steps: int, plant: str, obs: str, seed: int):
         env,
         action_noise=noise,
         learning_starts=5000,
-        gamma=0.98,
+        gamma=gamma,
         seed=seed,
         device="cpu",
         verbose=1,
@@ -106,11 +106,14 @@ def main() -> None:
     parser.add_argument("--plant", default="mujoco", help="analytic, mujoco or mujoco-exact")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--obs", choices=["egocentric", "all"], default="egocentric")
+    parser.add_argument(
+        "--gamma", type=float, default=0.99, help="discount (SB3's default; 0.98 gave 88%%)"
+    )
     parser.add_argument("--episodes-eval", type=int, default=100)
     parser.add_argument("--save", type=Path, help="save the trained model here (.zip)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    model, train_s = train(args.algo, args.steps, args.plant, args.obs, args.seed)
+    model, train_s = train(args.algo, args.steps, args.plant, args.obs, args.seed, args.gamma)
     if args.save:
         model.save(args.save)
     t0 = time.perf_counter()
@@ -133,6 +136,7 @@ def main() -> None:
                 "plant": args.plant,
                 "obs": args.obs,
                 "seed": args.seed,
+                "gamma": args.gamma,
                 "steps": args.steps,
                 "episodes_eval": args.episodes_eval,
                 **res,

@@ -101,3 +101,26 @@ def test_keep_distance_rewards_the_kept_distance():
     on_target = reward(np.array([0.0, 0.0]), 0.0, d_offset=K1 * keep / d_max)
     assert at_keep == 0.0 and on_target < 0.0
     assert reward(np.array([0.0, 0.0]), 0.0) == 0.0  # the paper's r1 unchanged by default
+
+
+@pytest.mark.parametrize("rule", ["hold", "velocity"])
+def test_predicted_transitions_place_a_moving_target_by_the_rule(rule):
+    """A predicted transition's next observation is eq (9) of the N_p-step prediction towards
+    the real step's target (``hold``) or that target moved on by its velocity for N_p - 1 more
+    periods (``velocity``), whose velocity feature is the same finite difference."""
+    from fishmj.pddpg.observation import observe, predict, to_torques
+
+    cfg = TrainConfig(**dict(FOLLOW, observation="target_velocity", predict_target=rule))
+    env = FollowEnv(cfg, [torch.Generator().manual_seed(3)])
+    env.plants[0].reset(np.array([*env.plants[0].observe()[0, :3], 0.2, 0.0, math.radians(40)]))
+    a = np.array([[0.5, 0.9]])
+    s_t = env.states()[0]
+    tr = env.step(a)
+    assert tr["predicted"][0]
+    moved = env.targets[0] + (rule == "velocity") * env.target_vel[0] * 0.1 * (5 - 1)
+    pred = predict(s_t, to_torques(a[0], cfg.thrust_half_range, cfg.moment_limit), 5)
+    want = observe(pred, moved, env.d_max[0], env.target_vel[0])
+    assert np.allclose(tr["next_obs"][0], want, atol=1e-12)
+    assert (rule == "hold") == np.allclose(
+        tr["next_obs"][0], observe(pred, env.targets[0], env.d_max[0], env.target_vel[0])
+    )
