@@ -2,16 +2,16 @@
 
 Trains ``--algo`` (TD3 by default: SB3's defaults, discount ``--gamma`` 0.99 included, plus
 Gaussian action noise 0.1 and 5000 random warm-up steps) for ``--steps`` environment steps on
-``gymnasium.make("fishmj/fish-cruise-v0", plant=...)``, then runs ``--episodes-eval`` deterministic episodes on
-seeds the training never saw (``seed + 1000 + i``) and reports the success rate
-(``info["is_success"]`` on the last step) and the mean return. The task, its reward and its
-episode ends are the suite's defaults. ``--obs``: ``egocentric`` (default) feeds the policy the
-observation entries ``error`` (d_sg in m, phi_sg), ``normalised`` (eq 9, what PDDPG's actor
-sees) and ``reward_terms`` (eq 10's terms) through gymnasium's FilterObservation +
-FlattenObservation; ``all`` is the view's ``flat=True`` (every entry, absolute positions
-included). One CPU thread (``OMP_NUM_THREADS=1`` is set if unset). Progress (SB3's rollout
-table, success rate included) every 50 episodes on stdout; a readable table, then one JSON
-line. Needs the ``sb3`` extra (``pip install fishmj[sb3]``).
+``gymnasium.make("fishmj/fish-cruise-v0", plant=...)``, then runs ``--episodes-eval`` deterministic
+episodes on seeds the training never saw (``seed + 1000 + i``) and reports the success rate
+(``info["is_success"]`` on the last step) and the mean return. The task, its reward and its episode
+ends are the suite's defaults. ``--obs``: ``egocentric`` (default) feeds the policy the observation
+entries ``error`` (d_sg in m, phi_sg), ``normalised`` (eq 9, what PDDPG's actor sees) and
+``reward_terms`` (eq 10's terms) through gymnasium's FilterObservation + FlattenObservation;
+``all`` is the view's ``flat=True`` (every entry, absolute positions included). One CPU thread
+(``OMP_NUM_THREADS=1`` is set if unset). Progress (SB3's rollout table, success rate included)
+every 50 episodes on stdout; a readable table, then one JSON line. Needs the ``sb3`` extra (``pip
+install fishmj[sb3]``).
 
     python benchmarks/sb3_cruise.py --algo td3 --steps 100000 --plant mujoco --seed 0
 """
