@@ -4,10 +4,10 @@ Both do the same DDPG update (batch 256, actor and critic 400/300, Adam, Polyak 
 same pre-made batches, so only the update is timed. The textbook loop is ``nn.Sequential``
 networks, default Adam, the critic's weights taking gradients in the actor step and a Python
 loop of soft updates, run once per seed for K seeds; fishmj's learner stacks K seeds into batched
-matmuls with fused Adam, foreach soft updates and a frozen critic in the actor step. fp32 and
-bf16 (autocast matmuls, fp32 master weights) for K = 1, 6, 30; medians over timed chunks.
-``--procs 2`` runs the whole measurement in that many processes at once and adds their rates
-(two cores, one thread each).
+matmuls with gradients by the explicit chain rule (no autograd), bf16 weight copies refreshed once
+per step, fused Adam and foreach soft updates. fp32 and bf16 (bf16 matmuls, fp32 master weights)
+for K = 1, 6, 30; medians over timed chunks. ``--procs 2`` runs the whole measurement in that
+many processes at once and adds their rates (two cores, one thread each).
 
 The end-to-end rows time the real training loop (``Trainer._step``: act, the plant, the
 N_p-step analytic predictor, the buffer and one update per slot) on ``--plant`` for fix-point
@@ -15,6 +15,27 @@ and follow episodes, beside the update-only rate of the same K and dtype in the 
 (``e2e_ratio``). Readable tables, then one JSON line.
 
     python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--e2e-steps 300]
+
+What each measure of the stacked update bought (issue 14), as speed-up of the update over the
+autograd + autocast version before it, cumulative, CPU ms per update interleaved in one process,
+1 thread, the 2-core machine under load ~4.5 from other jobs; every row gives the same numbers
+(bit for bit here; ``tests/test_pddpg_trainer.py`` checks against autograd):
+
+    measure                                       fp32 K=1/6/30       bf16 K=1/6/30
+    explicit chain rule, bf16 copies once a step  1.06 1.04 0.98      1.16 1.01 1.01
+    + ReLU (and its backward) on int16 bits       1.07 1.03 1.01      1.27 1.11 1.16
+    + ReLU backward in place                      1.07 1.06 1.04      1.25 1.12 1.19
+
+Dropped: torch.compile (inductor on the gradient function: 13 s to compile, then 2.1x slower
+than eager at bf16 K = 6); fp32 grad buffers reused across steps (0.6%, in the noise); weight
+or activation copies laid out for the backward's transposed matmuls (the transposing copy costs
+what the faster matmul saves). Not done because they change the numbers: one fused critic+actor
+backward (the actor step must see the stepped critic), a split first-layer weight in place of
+the (K, B, 4) cat (~0.3% of an update; another summation order), bias folded into the matmul.
+Limits: fp32 is matmul-bound (its ten 256x400x300 bmm per slot run at ~140 GFLOP/s, about this
+core's AVX-512 peak, ~26 of the ~37 ms at K = 6), so 2.5x the textbook loop is below its floor;
+bf16 spends ~11 ms in the network passes and ~4.4 ms in Adam, casts and soft updates, which run
+at memory bandwidth (~22 GB/s), against the 8 ms that 5x the textbook loop would need.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """Real (tiny) PDDPG training: stacked slots equal single runs, resume continues identically,
 and the ``fishmj train`` command end to end."""
 
+import copy
 import json
 import os
 import signal
@@ -42,24 +43,30 @@ def _same_policy(a: Path, b: Path) -> bool:
     )
 
 
-def test_stacked_updates_equal_single_updates():
+def _random_batch(g: torch.Generator, k: int, n: int = 64) -> dict[str, torch.Tensor]:
+    return {
+        "obs": torch.randn(k, n, 2, generator=g) * 5,
+        "act": torch.rand(k, n, 2, generator=g),
+        "next_obs": torch.randn(k, n, 2, generator=g) * 5,
+        "reward": -torch.rand(k, n, 1, generator=g) * 5,
+        "terminal": (torch.rand(k, n, 1, generator=g) < 0.1).float(),
+    }
+
+
+@pytest.mark.parametrize("bf16", [False, True])
+def test_stacked_updates_equal_single_updates(bf16):
     """K = 3 stacked slots and three K = 1 agents, same seeds and same batches: after 20 DDPG
-    updates every slot's weights agree (bf16 off; float round-off only)."""
+    updates every slot's weights agree (float round-off only)."""
     torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0, 1, 2], lr=1e-3)
+    cfg = TrainConfig(seeds=[0, 1, 2], lr=1e-3, bf16=bf16)
     stacked = DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds])
     singles = [
-        DDPG(TrainConfig(seeds=[s], lr=1e-3), [torch.Generator().manual_seed(s)]) for s in cfg.seeds
+        DDPG(TrainConfig(seeds=[s], lr=1e-3, bf16=bf16), [torch.Generator().manual_seed(s)])
+        for s in cfg.seeds
     ]
     g = torch.Generator().manual_seed(99)
     for _ in range(20):
-        b = {
-            "obs": torch.randn(3, 64, 2, generator=g) * 5,
-            "act": torch.rand(3, 64, 2, generator=g),
-            "next_obs": torch.randn(3, 64, 2, generator=g) * 5,
-            "reward": -torch.rand(3, 64, 1, generator=g) * 5,
-            "terminal": (torch.rand(3, 64, 1, generator=g) < 0.1).float(),
-        }
+        b = _random_batch(g, 3)
         losses = stacked.update(b)
         for k, agent in enumerate(singles):
             single_losses = agent.update({f: t[k : k + 1] for f, t in b.items()})
@@ -69,6 +76,70 @@ def test_stacked_updates_equal_single_updates():
         for name in ("actor", "critic", "actor_target", "critic_target"):
             for p_k, p_1 in zip(getattr(stacked, name), getattr(agent, name)):
                 assert torch.allclose(p_k[k], p_1[0], atol=1e-6)
+
+
+def _autograd_mlp(params: list[torch.Tensor], x: torch.Tensor, bf16: bool) -> torch.Tensor:
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        for i in range(0, len(params), 2):
+            x = torch.baddbmm(params[i + 1], x, params[i])
+            x = torch.relu(x) if i < len(params) - 2 else x
+    return x.float()
+
+
+def _autograd_update(agent: DDPG, b: dict[str, torch.Tensor]) -> None:
+    """The DDPG update written with autograd and autocast (what DDPG.update replaces)."""
+    cfg, mlp = agent.cfg, _autograd_mlp
+    with torch.no_grad():
+        next_act = torch.tanh(mlp(agent.actor_target, b["next_obs"], cfg.bf16))
+        q_next = mlp(agent.critic_target, torch.cat([b["next_obs"], next_act], -1), cfg.bf16)
+        y = b["reward"] + cfg.gamma * (1.0 - b["terminal"]) * q_next
+    q = mlp(agent.critic, torch.cat([b["obs"], b["act"]], -1), cfg.bf16)
+    agent.critic_opt.zero_grad(set_to_none=True)
+    (q - y).square().mean(dim=(1, 2)).sum().backward()
+    agent.critic_opt.step()
+    act = torch.tanh(mlp(agent.actor, b["obs"], cfg.bf16))
+    frozen = [p.detach() for p in agent.critic]
+    actor_loss = -mlp(frozen, torch.cat([b["obs"], act], -1), cfg.bf16).mean(dim=(1, 2))
+    agent.actor_opt.zero_grad(set_to_none=True)
+    actor_loss.sum().backward()
+    agent.actor_opt.step()
+    with torch.no_grad():
+        torch._foreach_lerp_(agent.actor_target, agent.actor, cfg.tau)
+        torch._foreach_lerp_(agent.critic_target, agent.critic, cfg.tau)
+
+
+@pytest.mark.parametrize("bf16", [False, True])
+def test_update_equals_autograd_update(bf16):
+    """The explicit chain rule, bf16 weight copies and the int16 ReLU give autograd's numbers:
+    after 10 updates of K = 2 slots the weights agree with an autograd + autocast run."""
+    torch.set_num_threads(1)
+    cfg = TrainConfig(seeds=[0, 1], lr=1e-3, bf16=bf16)
+    ours, ref = (DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds]) for _ in "ab")
+    g = torch.Generator().manual_seed(7)
+    for _ in range(10):
+        b = _random_batch(g, 2)
+        ours.update(b)
+        _autograd_update(ref, b)
+    for name in ("actor", "critic", "actor_target", "critic_target"):
+        for p, r in zip(getattr(ours, name), getattr(ref, name)):
+            assert torch.allclose(p, r, rtol=1e-5, atol=1e-6)
+
+
+def test_bf16_agent_state_dict_round_trip():
+    """A bf16 agent loaded from another's state dict continues with the same numbers (its bf16
+    weight copies are refreshed from the loaded fp32 weights)."""
+    torch.set_num_threads(1)
+    cfg = TrainConfig(seeds=[0, 1], lr=1e-3, bf16=True)
+    a = DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds])
+    g = torch.Generator().manual_seed(3)
+    for _ in range(3):
+        a.update(_random_batch(g, 2))
+    b = DDPG(cfg, [torch.Generator().manual_seed(s + 10) for s in cfg.seeds])
+    b.load_state_dict(copy.deepcopy(a.state_dict()))  # as through a checkpoint file: no sharing
+    batch = _random_batch(g, 2)
+    for x, y in zip(a.update(batch), b.update(batch)):
+        assert torch.equal(x, y)
+    assert all(torch.equal(p, q) for p, q in zip(a.critic, b.critic))
 
 
 def test_stacked_run_matches_single_run_curve(tmp_path):

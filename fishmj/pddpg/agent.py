@@ -1,10 +1,12 @@
 """DDPG learner of K stacked slots: actor, critic, their targets, Adam, one update step.
 
 The update is the textbook DDPG one (critic to the one-step TD target, actor up the critic's
-gradient, Polyak-averaged targets) with three speed measures that do not change the numbers a
-slot computes: fused Adam, ``torch._foreach_lerp_`` soft updates, and a detached (frozen) critic
-in the actor step so no critic weight gradients are built there. Per-slot losses are means over
-that slot's batch; their sum is minimised, so slot gradients stay independent.
+gradient, Polyak-averaged targets); per-slot losses are means over that slot's batch and their
+sum is minimised, so slot gradients stay independent. Speed measures that do not change the
+numbers a slot computes: gradients by the explicit chain rule (``networks.backward``: no
+autograd graph, no critic weight gradients in the actor step, no zero_grad), bf16 weight copies
+refreshed once per step (fp32 master weights), fused Adam and ``torch._foreach_lerp_`` soft
+updates. ``benchmarks/bench_train.py`` records what each bought.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ import torch
 
 from fishmj.pddpg import networks as nets
 from fishmj.pddpg.config import TrainConfig
+
+Params = nets.Params
 
 
 class DDPG:
@@ -26,6 +30,17 @@ class DDPG:
         self.critic_target = [p.detach().clone() for p in self.critic]
         self.actor_opt = torch.optim.Adam(self.actor, lr=cfg.lr, fused=True)
         self.critic_opt = torch.optim.Adam(self.critic, lr=cfg.lr, fused=True)
+        dtype = torch.bfloat16 if cfg.bf16 else torch.float32
+        self._low = {
+            name: [p.detach().to(dtype) for p in getattr(self, name)]
+            for name in ("actor", "critic", "actor_target", "critic_target")
+        }
+
+    def _sync(self, name: str) -> None:
+        """Refresh the compute-dtype copy of network ``name`` after its fp32 weights changed
+        (in fp32 the copies are views of the weights and need nothing)."""
+        if self.cfg.bf16:
+            torch._foreach_copy_(self._low[name], [p.detach() for p in getattr(self, name)])
 
     def act(self, obs: torch.Tensor) -> torch.Tensor:
         """Deterministic mu(s) for one observation per slot: (K, obs_dim) -> (K, 2), fp32."""
@@ -35,28 +50,49 @@ class DDPG:
     def update(self, b: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         """One critic and one actor step on batch ``b`` (fields (K, B, dim)); per-slot
         (critic_loss, actor_loss), each (K,)."""
-        bf16, gamma = self.cfg.bf16, self.cfg.gamma
         with torch.no_grad():
-            next_act = nets.actor(self.actor_target, b["next_obs"], bf16)
-            q_next = nets.critic(self.critic_target, b["next_obs"], next_act, bf16)
-            y = b["reward"] + gamma * (1.0 - b["terminal"]) * q_next
-        q = nets.critic(self.critic, b["obs"], b["act"], bf16)
-        critic_loss = (q - y).square().mean(dim=(1, 2))
-        self.critic_opt.zero_grad(set_to_none=True)
-        critic_loss.sum().backward()
-        self.critic_opt.step()
-
-        frozen = [p.detach() for p in self.critic]
-        actor_loss = -nets.critic(frozen, b["obs"], nets.actor(self.actor, b["obs"], bf16), bf16)
-        actor_loss = actor_loss.mean(dim=(1, 2))
-        self.actor_opt.zero_grad(set_to_none=True)
-        actor_loss.sum().backward()
-        self.actor_opt.step()
-
-        with torch.no_grad():
+            critic_loss = self._critic_step(b)
+            actor_loss = self._actor_step(b["obs"])
             torch._foreach_lerp_(self.actor_target, self.actor, self.cfg.tau)
             torch._foreach_lerp_(self.critic_target, self.critic, self.cfg.tau)
-        return critic_loss.detach(), actor_loss.detach()
+        self._sync("actor_target")
+        self._sync("critic_target")
+        return critic_loss, actor_loss
+
+    def _critic_step(self, b: dict[str, torch.Tensor]) -> torch.Tensor:
+        """Critic to y = r + gamma (1 - done) Q'(s', mu'(s')); per-slot MSE (K,)."""
+        low = self._low
+        next_act = nets.actor(low["actor_target"], b["next_obs"])
+        q_next = nets.critic(low["critic_target"], b["next_obs"], next_act)
+        y = b["reward"] + self.cfg.gamma * (1.0 - b["terminal"]) * q_next
+        q, inputs = nets.forward(low["critic"], torch.cat([b["obs"], b["act"]], dim=-1))
+        diff = q.float() - y
+        d_q = diff * (2.0 / diff[0].numel())  # d(mean (q - y)^2) / dq
+        grads, _ = nets.backward(low["critic"], inputs, d_q)
+        self._step(self.critic, grads, self.critic_opt)
+        self._sync("critic")
+        return diff.square().mean(dim=(1, 2))
+
+    def _actor_step(self, obs: torch.Tensor) -> torch.Tensor:
+        """Actor up Q(s, mu(s)) of the just-updated critic; per-slot -mean Q (K,)."""
+        low = self._low
+        pre, a_inputs = nets.forward(low["actor"], obs)
+        act = torch.tanh(pre.float())
+        q, c_inputs = nets.forward(low["critic"], torch.cat([obs, act], dim=-1))
+        d_q = torch.full(q.shape, -1.0 / q[0].numel())  # d(-mean Q) / dQ
+        _, dx = nets.backward(low["critic"], c_inputs, d_q, weight_grads=False, input_grad=True)
+        d_act = torch.ops.aten.tanh_backward(dx.float()[..., obs.shape[-1] :], act)
+        grads, _ = nets.backward(low["actor"], a_inputs, d_act)
+        self._step(self.actor, grads, self.actor_opt)
+        self._sync("actor")
+        return -q.float().mean(dim=(1, 2))
+
+    @staticmethod
+    def _step(params: Params, grads: Params, opt: torch.optim.Optimizer) -> None:
+        """One Adam step of the fp32 master ``params`` on ``grads`` (any float dtype)."""
+        for p, g in zip(params, grads):
+            p.grad = g.to(p.dtype)
+        opt.step()
 
     def slot_actor(self, k: int) -> list[torch.Tensor]:
         """Slot k's actor weights, unstacked: [W (in, out), b (out,), ...]."""
@@ -79,5 +115,6 @@ class DDPG:
             for name in ("actor", "critic", "actor_target", "critic_target"):
                 for i, p in enumerate(getattr(self, name)):
                     p.copy_(sd[f"{name}.{i}"])
+                self._sync(name)
         self.actor_opt.load_state_dict(sd["actor_opt"])
         self.critic_opt.load_state_dict(sd["critic_opt"])
