@@ -14,7 +14,8 @@ N_p-step analytic predictor, the buffer and one update per slot) on ``--plant`` 
 and follow episodes, beside the update-only rate of the same K and dtype in the same run
 (``e2e_ratio``). Readable tables, then one JSON line.
 
-    python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--e2e-steps 300]
+    python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--ks 1,6,30]
+                                     [--e2e-steps 300]
 
 What each measure of the stacked update bought (issue 14), as speed-up of the update over the
 autograd + autocast version before it, cumulative, CPU ms per update interleaved in one process,
@@ -126,11 +127,11 @@ def _rate(step, seeds: int, n: int, chunks: int = 5) -> tuple[float, float]:
     return statistics.median(wall), statistics.median(cpu)
 
 
-def measure(threads: int, updates: int) -> list[dict]:
+def measure(threads: int, updates: int, ks: tuple[int, ...] = (1, 6, 30)) -> list[dict]:
     torch.set_num_threads(threads)
     g = torch.Generator().manual_seed(0)
     rows = []
-    for k in (1, 6, 30):
+    for k in ks:
         n = max(10, updates // k)
         b = _batch(k, g)
         for bf16 in (False, True):
@@ -160,8 +161,11 @@ def measure(threads: int, updates: int) -> list[dict]:
     return rows
 
 
-def measure_end_to_end(threads: int, steps: int, plant: str) -> list[dict]:
-    """Seed-updates/s of the whole training step (see the module docstring) for K = 1 and 6."""
+def measure_end_to_end(
+    threads: int, steps: int, plant: str, ks: tuple[int, ...] = (1, 6)
+) -> list[dict]:
+    """Seed-updates/s of the whole training step (see the module docstring) for K = 1 and 6,
+    those of them in ``ks`` (each needs its update-only row)."""
     import tempfile
 
     from fishmj.pddpg.config import follower_defaults
@@ -171,7 +175,7 @@ def measure_end_to_end(threads: int, steps: int, plant: str) -> list[dict]:
     used = cap_threads(threads)  # as Trainer.run does: no more threads than free cores
     rows = []
     for task in ("fixpoint", "follow"):
-        for k in (1, 6):
+        for k in sorted({1, 6} & set(ks)):
             for bf16 in (False, True):
                 extra = (
                     dict(follower_defaults(), terminate_on_success=False)
@@ -205,7 +209,7 @@ def measure_end_to_end(threads: int, steps: int, plant: str) -> list[dict]:
     return rows
 
 
-def _worker(args: tuple[int, int]) -> list[dict]:
+def _worker(args: tuple[int, int, tuple[int, ...]]) -> list[dict]:
     return measure(*args)
 
 
@@ -215,6 +219,12 @@ def main() -> None:
     ap.add_argument("--procs", type=int, default=1, help="processes measured at once")
     ap.add_argument("--updates", type=int, default=240, help="timed seed-updates per cell")
     ap.add_argument(
+        "--ks",
+        type=lambda v: tuple(int(k) for k in v.split(",")),
+        default=(1, 6, 30),
+        help="stacked seeds K of the update rows, comma-separated (default 1,6,30)",
+    )
+    ap.add_argument(
         "--e2e-steps",
         type=int,
         default=300,
@@ -223,10 +233,10 @@ def main() -> None:
     ap.add_argument("--plant", default="mujoco", help="acting plant of the end-to-end rows")
     a = ap.parse_args()
     if a.procs == 1:
-        results = [measure(a.threads, a.updates)]
+        results = [measure(a.threads, a.updates, a.ks)]
     else:
         with mp.get_context("spawn").Pool(a.procs) as pool:
-            results = pool.map(_worker, [(a.threads, a.updates)] * a.procs)
+            results = pool.map(_worker, [(a.threads, a.updates, a.ks)] * a.procs)
     keys = ("textbook", "fishmj", "textbook_cpu", "fishmj_cpu")
     rows = [
         {**r, **{key: sum(res[i][key] for res in results) for key in keys}}
@@ -245,7 +255,7 @@ def main() -> None:
             f"{r['ratio']:>6.2f}   {r['textbook_cpu']:>12.1f} {r['fishmj_cpu']:>10.1f} "
             f"{r['ratio_cpu']:>6.2f}"
         )
-    e2e = measure_end_to_end(a.threads, a.e2e_steps, a.plant) if a.e2e_steps > 0 else []
+    e2e = measure_end_to_end(a.threads, a.e2e_steps, a.plant, a.ks) if a.e2e_steps > 0 else []
     if e2e:
         print(
             f"\nend to end on {a.plant} (seed-updates/s per wall second; ratio to the "

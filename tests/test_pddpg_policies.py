@@ -47,3 +47,26 @@ def test_policy_file_errors_are_input_errors(tmp_path):
         make_controller("pddpg", role="leader", policy=bad)
     with pytest.raises(InputError, match="no such policy"):
         make_controller("pddpg", role="leader", policy=tmp_path / "missing.npz")
+
+
+@pytest.mark.parametrize("rule", ["hold", "velocity"])
+def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
+    """Above the yaw-rate threshold the actor sees the fish's N_p-step prediction (previous
+    action held) against the current target (``hold``) or that target moved N_p periods along
+    its finite-difference velocity (``velocity``)."""
+    from fishmj.pddpg.observation import observe, predict
+
+    ctrl = make_controller("pddpg", role="follower", predict_target=rule)
+    seen = []
+    act = ctrl.network_action
+    ctrl.network_action = lambda obs: seen.append(obs) or act(obs)
+    state = np.array([3.0, 3.0, 0.2, 0.25, 0.0, np.radians(40.0)])
+    ctrl.act(state, np.array([4.0, 3.5]))
+    torques = ctrl._last_torques.copy()
+    ctrl.act(state, np.array([4.03, 3.5]))  # the target moves at 0.3 m/s along x
+    v = np.array([0.3, 0.0])
+    target = np.array([4.03, 3.5]) + (rule == "velocity") * v * 0.1 * ctrl.n_p
+    want = observe(predict(state, torques, ctrl.n_p), target, ctrl.fixed_d_max, v)
+    assert np.allclose(seen[-1], want, atol=1e-9)
+    with pytest.raises(InputError, match="predict_target"):
+        make_controller("pddpg", role="follower", predict_target="ahead")

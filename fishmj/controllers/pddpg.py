@@ -13,8 +13,11 @@ follower's held d_max, 6 m in Sec. 4.2.3).
 ``predict_at_test`` is the test-time use of the predicted state (Sec. 3.1.4): when |r| exceeds
 the policy's yaw-rate threshold, the actor is fed the analytic model's state N_p steps ahead
 from the current state with the previous action held (the action to be chosen is not known
-yet), towards the target as the policy was trained to see it there (its ``predict_target``
-meta: held, or moved along its estimated velocity).
+yet), towards the current target (``predict_target="hold"``, default) or that target moved
+along its estimated velocity for the same N_p periods (``"velocity"``), whatever rule the policy
+was trained with (its ``predict_target`` meta): a follower trained with ``velocity`` pointed
+better at its eq (1) point with ``hold`` at test time (the score measures the bearing to where
+the point is, not where it will be; docs/choices.md).
 Default on: with the shipped leader on the ``mujoco`` plant it cut the mean time to a
 fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circle, reached 479
 instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
@@ -29,9 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.controllers.base import Controller, Role
+from fishmj.errors import InputError
 from fishmj.features import d_max_from_start
 from fishmj.pddpg.checkpoint import load_policy
 from fishmj.pddpg.observation import (
+    PREDICT_TARGETS,
     TargetVelocity,
     observe,
     predict,
@@ -59,9 +64,15 @@ class PDDPGController(Controller):
         policy: str | Path | None = None,
         predict_at_test: bool = True,
         d_max: float | None = None,
+        predict_target: str = "hold",
         **kw,
     ):
         super().__init__(role=role, **kw)
+        if predict_target not in PREDICT_TARGETS:
+            raise InputError(
+                f"predict_target={predict_target!r}: expected one of {', '.join(PREDICT_TARGETS)}"
+            )
+        self.predict_target = predict_target
         self.policy_path = Path(policy) if policy is not None else default_policy(role)
         self.layers, self.meta = load_policy(self.policy_path)
         held = float(self.meta["d_max"])
@@ -70,7 +81,6 @@ class PDDPGController(Controller):
         self.yaw_threshold = math.radians(float(self.meta["yaw_rate_threshold_deg_s"]))
         self.predict_at_test = predict_at_test
         self.observation = str(self.meta["observation"])
-        self.predict_target = str(self.meta["predict_target"])
         self._velocity = TargetVelocity(self.dt)
         self.reset()
 

@@ -93,11 +93,11 @@ class TrainConfig:
     # fishmj/pddpg/observation.py), so a follower can match a moving point's speed;
     # "velocities" adds the fish's own (u, v) as well, so the closing speed is observable.
     observation: Literal["paper", "target_velocity", "velocities"] = "paper"
-    # Where a predicted transition (and the test-time prediction) puts the target: "hold" (the
-    # paper; its targets are static) keeps the target of the real step, so against a moving
-    # target the fish's N_p-step prediction looks N_p - 1 periods closer than it can be and
-    # the learned thrust falls short; "velocity" (ours) moves the target along its estimated
-    # velocity for the same N_p periods (docs/choices.md).
+    # Where a predicted transition puts the target: "hold" (the paper; its targets are static)
+    # keeps the target of the real step, so against a moving target the fish's N_p-step
+    # prediction looks N_p - 1 periods closer than it can be and the learned thrust falls
+    # short; "velocity" (ours) moves the target along its estimated velocity for the same N_p
+    # periods (docs/choices.md). The test-time rule is the controller's own option.
     predict_target: Literal["hold", "velocity"] = "hold"
     # Bookkeeping.
     checkpoint_every: int = 50  # episodes (per slot)
