@@ -10,6 +10,7 @@ from fishmj.reproduce.experiments import PAPER_FOLLOWER
 
 # role -> (held d_max, observation) of the shipped default policy (policies/README.md)
 DEFAULTS = {"leader": (None, "paper"), "follower": (2.0, "target_velocity")}
+TRAINED_TARGET_RULE = {"leader": "hold", "follower": "velocity"}  # TrainConfig.predict_target
 
 
 @pytest.mark.parametrize("role", ["leader", "follower"])
@@ -18,6 +19,8 @@ def test_shipped_policy_is_the_default_and_reaches_fix_points(role):
     assert ctrl.policy_path.name == f"{role}_np5.npz" and ctrl.n_p == 5
     assert ctrl.predict_at_test
     assert (ctrl.fixed_d_max, ctrl.observation) == DEFAULTS[role]
+    assert ctrl.meta["predict_target"] == TRAINED_TARGET_RULE[role]
+    assert ctrl.predict_target == "hold"  # the test-time rule is the controller's (the paper's)
     res = fix_point(lambda: make_controller("pddpg", role=role), plant="mujoco", n=10, seed=7)
     assert res["success_rate"] == 1.0
 

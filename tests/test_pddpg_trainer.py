@@ -280,3 +280,16 @@ def test_train_bad_input_exits_2(argv, word, capsys, tmp_path):
     assert main([*argv, "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and word in err[0]
+
+
+def test_resume_with_more_episodes_is_the_longer_run(tmp_path):
+    """A finished run of 4 episodes, resumed with ``--episodes 6``, gives the log and policy of
+    the 6-episode run; fewer episodes than the run's is refused."""
+    assert main(_train_cmd(tmp_path / "full")[1:]) == 0
+    short = [a if a != "6" else "4" for a in _train_cmd(tmp_path / "grown")[1:]]
+    assert main(short) == 0
+    assert main([*_train_cmd(tmp_path / "grown", "--resume")[1:]]) == 0
+    assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "grown"))
+    assert _same_policy(tmp_path / "full/policy_s2_np5.npz", tmp_path / "grown/policy_s2_np5.npz")
+    fewer = [a if a != "6" else "5" for a in _train_cmd(tmp_path / "grown", "--resume")[1:]]
+    assert main(fewer) == 2

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -30,7 +31,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--resume",
         action="store_true",
-        help="continue from OUT/checkpoint.pt with the settings of OUT/config.json",
+        help="continue from OUT/checkpoint.pt with the settings of OUT/config.json; with "
+        "--episodes N above the run's, continue it to N episodes (resumes are exact, so this is "
+        "the run of N episodes)",
     )
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -89,6 +92,17 @@ def _same_kind(value, default) -> bool:
     return isinstance(value, list) and all(_same_kind(v, d) for v, d in zip(value, default))
 
 
+def extended(cfg: TrainConfig, episodes: int) -> TrainConfig:
+    """``cfg`` continued to ``episodes`` (a resumed run can only grow: its policy is exported
+    when the last episode ends)."""
+    if episodes < cfg.episodes:
+        raise InputError(
+            f"--episodes {episodes} with --resume: the run has {cfg.episodes} episodes; "
+            "a resumed run can only be extended"
+        )
+    return dataclasses.replace(cfg, episodes=episodes)
+
+
 def run(args) -> int:
     from fishmj.pddpg.trainer import Trainer
 
@@ -98,6 +112,8 @@ def run(args) -> int:
     out = check_output_dir("--out", args.out)
     if args.resume:
         cfg = resumed_config(out / "config.json")
+        if explicit(args, TrainConfig, "episodes"):
+            cfg = extended(cfg, args.episodes)
         try:
             trainer = Trainer(cfg, out, resume=True)
         except InputError as exc:  # a missing, empty or damaged checkpoint (names the file)
