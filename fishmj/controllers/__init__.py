@@ -24,4 +24,19 @@ def make_controller(name: str, role: Role = "follower", **kwargs) -> Controller:
     return getattr(importlib.import_module(module), cls)(role=role, **kwargs)
 
 
-__all__ = ["CONTROLLERS", "Controller", "Role", "StepStats", "action_bounds", "make_controller"]
+def controller_from_spec(spec: str, role: Role = "follower") -> Controller:
+    """A controller from a name or ``pddpg:PATH`` (PDDPG acting with the policy file PATH)."""
+    if spec.startswith("pddpg:"):
+        return make_controller("pddpg", role=role, policy=spec.split(":", 1)[1])
+    return make_controller(spec, role=role)
+
+
+__all__ = [
+    "CONTROLLERS",
+    "Controller",
+    "Role",
+    "StepStats",
+    "action_bounds",
+    "controller_from_spec",
+    "make_controller",
+]

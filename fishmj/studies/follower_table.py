@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from fishmj import suite
-from fishmj.controllers import Controller, make_controller
+from fishmj.controllers import Controller, controller_from_spec
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
@@ -31,15 +31,6 @@ LAYOUTS = ("square", "triangle", "zigzag")
 PLANTS = ("analytic", "mujoco")
 FORMS = ("rigid", "printed")
 CONTROLLERS = ("pddpg", "nmpc", "los")
-
-
-def follower_controller(spec: str) -> Controller:
-    """A follower controller from a name or ``pddpg:PATH``."""
-    if spec.startswith("pddpg:"):
-        from fishmj.controllers.pddpg import PDDPGController
-
-        return PDDPGController(role="follower", policy=spec.split(":", 1)[1])
-    return make_controller(spec, role="follower")
 
 
 def run_cell(
@@ -66,7 +57,7 @@ def run_cell(
         )
         n = env.task.n_controlled
         ctrls: list[str | Controller] = [leader] + [
-            follower_controller(follower) for _ in range(n - 1)
+            controller_from_spec(follower, "follower") for _ in range(n - 1)
         ]
         policy = ControllerPolicy(env.task, ctrls, seed=seed, names=[leader] + [follower] * (n - 1))
         m = episode_metrics(env.task, run_episode(env, policy))

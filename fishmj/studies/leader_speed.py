@@ -1,0 +1,85 @@
+"""How fast leaders reach fix-points: control steps to success on the suite's ``fish/cruise`` and
+``fish/cruise_paper`` (Sec. 4.2.1's 145 deg turn), and the mean thrust, per leader controller.
+
+    python -m fishmj.studies.leader_speed [--leaders pddpg,nmpc,los] [--seeds 5] [--json]
+
+A leader spec is a controller name or ``pddpg:PATH`` (a policy file). Each task runs ``seeds``
+episodes (seed = start jitter / fix-point draw) on ``--plant``; a leader that does not reach the
+target within the task's time limit counts the limit's steps (and shows in ``successes``). Why
+it exists: the suite's score pays reaching sooner, and this is where the shipped PDDPG leader
+loses to NMPC and LOS (``policies/README.md``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from fishmj import suite
+from fishmj.controllers import controller_from_spec
+from fishmj.errors import InputError
+from fishmj.runner import ControllerPolicy, run_episode
+
+TASKS = ("cruise_paper", "cruise")
+
+
+def leader_speed(leaders: list[str], seeds: int = 5, plant: str = "mujoco") -> list[dict]:
+    """One row per (task, leader): mean steps to success, per-seed steps, successes, thrust."""
+    rows = []
+    for task in TASKS:
+        for spec in leaders:
+            steps, thrust, successes = [], [], 0
+            for seed in range(seeds):
+                env = suite.load("fish", task, task_kwargs={"plant": plant, "random": seed})
+                ctrl = controller_from_spec(spec, role="leader")
+                ep = run_episode(env, ControllerPolicy(env.task, [ctrl], seed=seed, names=[spec]))
+                steps.append(len(ep.rewards))
+                thrust.append(float(ep.actions[:, 0, 0].mean()))
+                successes += bool(ep.success)
+            rows.append(
+                {
+                    "task": f"fish/{task}",
+                    "leader": spec,
+                    "plant": plant,
+                    "mean_steps": float(np.mean(steps)),
+                    "steps": steps,
+                    "successes": successes,
+                    "mean_thrust_n": float(np.mean(thrust)),
+                }
+            )
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m fishmj.studies.leader_speed", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("--leaders", default="pddpg,nmpc,los", help="comma list of leader specs")
+    p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--plant", default="mujoco")
+    p.add_argument("--json", action="store_true")
+    args = p.parse_args(argv)
+    if args.seeds < 1:
+        print("error: --seeds: expected >= 1", file=sys.stderr)
+        return 2
+    try:
+        rows = leader_speed(args.leaders.split(","), args.seeds, args.plant)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{'task':18s} {'leader':48s} {'steps':>7s} {'reached':>7s} {'thrust':>7s}")
+    for r in rows:
+        print(
+            f"{r['task']:18s} {r['leader']:48s} {r['mean_steps']:7.1f} "
+            f"{r['successes']:4d}/{len(r['steps']):<2d} {r['mean_thrust_n']:7.2f}"
+        )
+    if args.json:
+        print(json.dumps(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
