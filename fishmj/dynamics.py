@@ -157,33 +157,72 @@ def _rk4(
     return s
 
 
+def _rhs_into(
+    out: np.ndarray, s: np.ndarray, forcing: tuple[np.ndarray, np.ndarray], p: FishParams, tmp
+) -> None:
+    """:func:`_rhs` for numpy blocks, written into ``out`` (6, ...) with no temporaries: the same
+    equations with the mass divisions folded into constants and the actions' share
+    (``forcing`` = (tau_u / m11, tau_r / m33)) taken once per step; ``tmp`` is two scratch rows.
+    tests/test_model.py checks it against the generic :func:`_rhs` (the float path)."""
+    phi, u, v, r = s[2], s[3], s[4], s[5]
+    c, sn = _np_sincos(phi)
+    t0, t1 = tmp
+    np.multiply(u, c, out=out[0])
+    np.multiply(v, sn, out=t0)
+    out[0] -= t0
+    np.multiply(u, sn, out=out[1])
+    np.multiply(v, c, out=t0)
+    out[1] += t0
+    out[2] = r
+    np.multiply(v, r, out=t0)  # du = tau_u / m11 + (m22 / m11) v r - (d11 / m11) u
+    np.multiply(t0, p.m22 / p.m11, out=out[3])
+    out[3] += forcing[0]
+    np.multiply(u, p.d11 / p.m11, out=t1)
+    out[3] -= t1
+    np.multiply(u, r, out=t0)  # dv = -(m11 / m22) u r - (d22 / m22) v
+    np.multiply(t0, -p.m11 / p.m22, out=out[4])
+    np.multiply(v, p.d22 / p.m22, out=t1)
+    out[4] -= t1
+    np.multiply(u, v, out=out[5])  # dr = tau_r / m33 + ((m11 - m22) / m33) u v - (d33 / m33) r
+    out[5] *= (p.m11 - p.m22) / p.m33
+    out[5] += forcing[1]
+    np.multiply(r, p.d33 / p.m33, out=t1)
+    out[5] -= t1
+
+
+# (stage-state step, weight) of each classical RK4 stage, in units of h
+_RK4_STAGES = ((0.5, 1.0 / 6.0), (0.5, 1.0 / 3.0), (1.0, 1.0 / 3.0), (None, 1.0 / 6.0))
+
+
 def _rk4_stacked(
     state: np.ndarray, action: np.ndarray, p: FishParams, h: float, substeps: int
 ) -> np.ndarray:
-    """:func:`_rk4` for numpy batches: the state and the four slopes live as ``(6, ...)`` rows
-    of preallocated arrays, and the stage and update arithmetic runs in place on whole blocks
-    (a few large ufunc calls instead of one small one per component)."""
+    """:func:`_rk4` for numpy batches: the state, the stage state, one slope and the weighted
+    slope sum live as ``(6, ...)`` blocks of preallocated arrays and every operation runs in
+    place (:func:`_rhs_into`), so a step allocates nothing per stage."""
     lead = np.broadcast_shapes(state.shape[:-1], action.shape[:-1])
+    if not lead:  # one fish: rows of length 1, so every ``out=`` is an array
+        return _rk4_stacked(state[None], action[None], p, h, substeps)[0]
     s = np.empty((STATE_DIM, *lead), state.dtype)
     s[...] = np.moveaxis(state, -1, 0)
-    a = tuple(np.ascontiguousarray(np.moveaxis(action, -1, 0)))
-    k = np.empty((4, *s.shape), s.dtype)
-    x = s.copy()  # stage state; its (x, y) rows stay unused
+    a = np.moveaxis(np.broadcast_to(action, (*lead, ACTION_DIM)), -1, 0)
+    forcing = (a[0] * (1.0 / p.m11), a[1] * (1.0 / p.m33))
+    k, acc, x = (np.empty_like(s) for _ in range(3))  # slope, weighted sum, stage (x, y unused)
+    tmp = np.empty((2, *lead), s.dtype)
     for _ in range(substeps):
         src = s
-        for i, c in enumerate((0.5 * h, 0.5 * h, h, None)):
-            for j, comp in enumerate(_rhs(tuple(src), a, p, _np_sincos)):
-                k[i, j] = comp
-            if c is not None:
-                np.multiply(k[i, 2:], c, out=x[2:])
+        for i, (c, w) in enumerate(_RK4_STAGES):
+            _rhs_into(k, src, forcing, p, tmp)
+            if c is not None:  # the next stage's state s + c h k
+                np.multiply(k[2:], c * h, out=x[2:])
                 x[2:] += s[2:]
                 src = x
-        k[0] += k[3]
-        k[1] += k[2]
-        k[1] *= 2.0
-        k[0] += k[1]
-        k[0] *= h / 6.0
-        s += k[0]
+            if i == 0:  # acc = h/6 (k1 + 2 k2 + 2 k3 + k4)
+                np.multiply(k, w * h, out=acc)
+            else:
+                k *= w * h
+                acc += k
+        s += acc
     return np.ascontiguousarray(np.moveaxis(s, 0, -1))
 
 
