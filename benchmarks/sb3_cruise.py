@@ -1,6 +1,6 @@
 """Stable-Baselines3 on ``fish/cruise`` through the gymnasium view: train, then evaluate.
 
-Trains ``--algo`` (TD3 by default: SB3's defaults, discount ``--gamma`` 0.99 included, plus
+Trains ``--algo`` (TD3 by default: SB3's defaults, except the discount ``--gamma`` 0.98, plus
 Gaussian action noise 0.1 and 5000 random warm-up steps) for ``--steps`` environment steps on
 ``gymnasium.make("fishmj/fish-cruise-v0", plant=...)``, then runs ``--episodes-eval`` deterministic
 episodes on seeds the training never saw (``seed + 1000 + i``) and reports the success rate
@@ -107,7 +107,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--obs", choices=["egocentric", "all"], default="egocentric")
     parser.add_argument(
-        "--gamma", type=float, default=0.99, help="discount (SB3's default; 0.98 gave 88%%)"
+        "--gamma",
+        type=float,
+        default=0.98,
+        help="discount (SB3's default 0.99 gave 0%% success at 100k steps, 0.98 88%%)",
     )
     parser.add_argument("--episodes-eval", type=int, default=100)
     parser.add_argument("--save", type=Path, help="save the trained model here (.zip)")
