@@ -2,13 +2,13 @@
 
 The default policies are the shipped ones, ``policies/leader_np5.npz`` (fix-point episodes, the
 paper's state) and ``policies/follower_np5.npz`` (follow episodes, the ``target_velocity``
-observation; the paper-faithful follower is ``policies/follower_np5_paper.npz``; see
-``policies/README.md``). The observation is the one the policy records (``observation`` meta):
-for ``target_velocity`` / ``velocities`` the controller estimates the target's velocity from
-successive targets exactly as the trainer did. d_max follows eq (8): it is re-taken as the
-distance from the fish to the target whenever the target point changes (Sec. 3.1.1,
-"dynamically updating the target point"), unless the policy or the caller holds it (a
-follower's held d_max, 6 m in Sec. 4.2.3).
+observation, predicted transitions moving the target along its velocity; the paper-faithful
+follower is ``policies/follower_np5_paper.npz``; see ``policies/README.md``). The observation is
+the one the policy records (``observation`` meta): for ``target_velocity`` / ``velocities`` the
+controller estimates the target's velocity from successive targets exactly as the trainer did.
+d_max follows eq (8): it is re-taken as the distance from the fish to the target whenever the
+target point changes (Sec. 3.1.1, "dynamically updating the target point"), unless the policy or
+the caller holds it (a follower's held d_max, 6 m in Sec. 4.2.3).
 
 ``predict_at_test`` is the test-time use of the predicted state (Sec. 3.1.4): when |r| exceeds
 the policy's yaw-rate threshold, the actor is fed the analytic model's state N_p steps ahead
