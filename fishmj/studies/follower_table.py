@@ -44,6 +44,7 @@ def run_cell(
 ) -> dict:
     """Mean follower figures of one cell over ``seeds`` (and the layout's followers)."""
     rmse, mae, dist = [], [], []
+    followers: list[Controller] = []  # built once; every episode resets them
     for seed in seeds:
         env = suite.load(
             "school",
@@ -56,9 +57,8 @@ def run_cell(
             },
         )
         n = env.task.n_controlled
-        ctrls: list[str | Controller] = [leader] + [
-            controller_from_spec(follower, "follower") for _ in range(n - 1)
-        ]
+        followers = followers or [controller_from_spec(follower, "follower") for _ in range(n - 1)]
+        ctrls: list[str | Controller] = [leader, *followers]
         policy = ControllerPolicy(env.task, ctrls, seed=seed, names=[leader] + [follower] * (n - 1))
         m = episode_metrics(env.task, run_episode(env, policy))
         for f in m["followers"]:

@@ -29,12 +29,13 @@ TASKS = ("cruise_paper", "cruise")
 def leader_speed(leaders: list[str], seeds: int = 5, plant: str = "mujoco") -> list[dict]:
     """One row per (task, leader): mean steps to success, per-seed steps, successes, thrust."""
     rows = []
+    # built once: every episode resets its controller
+    controllers = {spec: controller_from_spec(spec, role="leader") for spec in leaders}
     for task in TASKS:
-        for spec in leaders:
+        for spec, ctrl in controllers.items():
             steps, thrust, successes = [], [], 0
             for seed in range(seeds):
                 env = suite.load("fish", task, task_kwargs={"plant": plant, "random": seed})
-                ctrl = controller_from_spec(spec, role="leader")
                 ep = run_episode(env, ControllerPolicy(env.task, [ctrl], seed=seed, names=[spec]))
                 steps.append(len(ep.rewards))
                 thrust.append(float(ep.actions[:, 0, 0].mean()))
