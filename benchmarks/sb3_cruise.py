@@ -48,20 +48,22 @@ OBSERVATIONS = {
 }
 
 
-def make_env(plant: str, obs: str) -> gymnasium.Env:
-    """The gymnasium view of ``fish/cruise`` with a flat Box observation (``obs``: see above)."""
+def make_env(plant: str, obs: str, reward_form: str = "suite") -> gymnasium.Env:
+    """The gymnasium view of ``fish/cruise`` with a flat Box observation (``obs``: see above) and
+    rewards in ``reward_form`` (the suite's, or its cost form: the return less the step limit)."""
     gym.register_all()
+    kw = {"plant": plant, "reward_form": reward_form}
     if obs == "all":
-        return gymnasium.make(gym.env_id(TASK), flat=True, plant=plant)
-    env = gymnasium.make(gym.env_id(TASK), plant=plant)
+        return gymnasium.make(gym.env_id(TASK), flat=True, **kw)
+    env = gymnasium.make(gym.env_id(TASK), **kw)
     return gymnasium.wrappers.FlattenObservation(
         gymnasium.wrappers.FilterObservation(env, OBSERVATIONS[obs])
     )
 
 
-def train(algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float):
+def train(algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float, form: str):
     """The trained model and the training wall time in s."""
-    env = make_env(plant, obs)
+    env = make_env(plant, obs, form)
     noise = None if algo == "sac" else NormalActionNoise(np.zeros(2), 0.1 * np.ones(2))
     model = ALGOS[algo](
         "MlpPolicy",
@@ -79,7 +81,8 @@ def train(algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float):
 
 
 def evaluate(model, plant: str, obs: str, seed: int, episodes: int) -> dict:
-    """Success rate, mean return and mean episode length of deterministic episodes."""
+    """Success rate, mean (suite-form) return and mean episode length of deterministic
+    episodes."""
     env = make_env(plant, obs)
     success, returns, lengths = [], [], []
     for i in range(episodes):
@@ -112,11 +115,19 @@ def main() -> None:
         default=0.98,
         help="discount (SB3's default 0.99 gave 0%% success at 100k steps, 0.98 88%%)",
     )
+    parser.add_argument(
+        "--reward-form",
+        choices=list(gym.REWARD_FORMS),
+        default="suite",
+        help="training rewards: the suite's, or its cost form (same ranking; fishmj/gym.py)",
+    )
     parser.add_argument("--episodes-eval", type=int, default=100)
     parser.add_argument("--save", type=Path, help="save the trained model here (.zip)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    model, train_s = train(args.algo, args.steps, args.plant, args.obs, args.seed, args.gamma)
+    model, train_s = train(
+        args.algo, args.steps, args.plant, args.obs, args.seed, args.gamma, args.reward_form
+    )
     if args.save:
         model.save(args.save)
     t0 = time.perf_counter()
@@ -140,6 +151,7 @@ def main() -> None:
                 "obs": args.obs,
                 "seed": args.seed,
                 "gamma": args.gamma,
+                "reward_form": args.reward_form,
                 "steps": args.steps,
                 "episodes_eval": args.episodes_eval,
                 **res,

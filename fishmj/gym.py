@@ -12,6 +12,12 @@ finite envelopes (``ENVELOPES``) so that spaces are bounded: positions within a 
 the pool, the heading wrapped to [-pi, pi] (the same angle, a stationary value), speeds of
 10 m/s or rad/s, derived features within +-1000. An episode ends when a fish leaves the pool, so
 only a runaway step could reach an envelope; values beyond it are clipped.
+
+``reward_form="cost"`` gives the same return shifted by the step limit T: every step pays the
+suite's reward - 1, the absorbing success step 0 (instead of 1 + the steps left) and a pool exit
+its reward - 1 - the steps left, so a cost-form return is the suite's return - T exactly, ranks
+episodes the same, and no per-step reward depends on the (unobserved) time left
+(docs/choices.md).
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from fishmj.errors import InputError
 from fishmj.geometry import POOL_SIZE, wrap_angle
 from fishmj.state import PHI
 
+REWARD_FORMS = ("suite", "cost")
 _SPEED, _FEATURE, _REACH = 10.0, 1e3, 3.0 * POOL_SIZE * np.sqrt(2.0)
 ENVELOPES: dict[str, tuple[list[float], list[float]]] = {
     "state": (
@@ -60,10 +67,16 @@ class FishGymEnv(gymnasium.Env):
         camera: str = "top",
         flat: bool = False,
         plant: str = "mujoco",
+        reward_form: str = "suite",
         **task_kwargs,
     ):
         if render_mode not in (None, "rgb_array"):
             raise InputError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
+        if reward_form not in REWARD_FORMS:
+            raise InputError(
+                f"reward_form={reward_form!r}: expected one of {', '.join(REWARD_FORMS)}"
+            )
+        self.reward_form = reward_form
         self._env = suite.load_name(task, task_kwargs=task_kwargs | {"plant": plant})
         if self._env.task.n_controlled != 1:
             raise InputError(f"task {task!r}: the gymnasium view needs a single-agent task")
@@ -102,15 +115,26 @@ class FishGymEnv(gymnasium.Env):
         terminated = bool(ts.last() and ts.discount == 0.0)
         truncated = bool(ts.last() and not terminated)
         info = {"is_success": bool(self._env.task.success(self._env.physics))}
-        return self._observation(ts.observation), float(ts.reward), terminated, truncated, info
+        reward = float(ts.reward)
+        if self.reward_form == "cost":
+            reward = self._cost(reward, terminated)
+        return self._observation(ts.observation), reward, terminated, truncated, info
+
+    def _cost(self, reward: float, terminated: bool) -> float:
+        """The cost-form reward of a step whose suite reward is ``reward`` (module docstring)."""
+        task, physics = self._env.task, self._env.physics
+        if terminated and task.absorbed(physics):
+            return 0.0  # the suite paid 1 + the steps left
+        left = 0 if task.step_limit is None else max(task.step_limit - physics.plant.steps, 0)
+        return reward - 1.0 - (left if terminated else 0)
 
     def render(self):
         return self._env.physics.render(480, 640, camera_id=self.camera)
 
 
 def make(task: str, **kwargs) -> FishGymEnv:
-    """``FishGymEnv(task, **kwargs)``; ``kwargs`` are task kwargs plus ``render_mode``, ``flat``
-    and ``plant``."""
+    """``FishGymEnv(task, **kwargs)``; ``kwargs`` are task kwargs plus ``render_mode``, ``flat``,
+    ``plant`` and ``reward_form``."""
     return FishGymEnv(task, **kwargs)
 
 

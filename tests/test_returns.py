@@ -88,3 +88,45 @@ def test_runner_gym_and_eval_score_agree():
     )
     assert cell["success"] and cell["return"] == pytest.approx(ep.episode_return)
     assert cell["score"] == pytest.approx(1000.0 * ep.episode_return / 300)
+
+
+def _gym_return(view, actions) -> tuple[float, bool, bool]:
+    """Run ``actions(obs_dict)`` in a gymnasium view to its end: return, terminated, success."""
+    task, physics = view.dm_env.task, view.dm_env.physics
+    view.reset()
+    done, total = False, 0.0
+    while not done:
+        obs = {"state": physics.observed_states(), "target": task.targets(physics)}
+        _, reward, terminated, truncated, info = view.step(actions(obs))
+        total, done = total + reward, terminated or truncated
+    return total, terminated, info["is_success"]
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        ("success", {"random": 5}, "los"),
+        ("exit", {"random": 0, "start": (7.9, 4.0, 0.0), "target": (2.0, 4.0)}, "out"),
+        ("time limit", {"random": 0, "start": (2.0, 4.0, 0.0), "target": (6.0, 4.0)}, "still"),
+    ],
+)
+def test_cost_form_is_the_suite_return_less_the_step_limit(case):
+    kind, kwargs, how = case
+    returns = {}
+    for form in gym.REWARD_FORMS:
+        view = gym.make("fish/cruise", plant="analytic", reward_form=form, **kwargs)
+        policy = ControllerPolicy(view.dm_env.task, ["los"])
+        act = {"los": policy, "out": lambda o: np.array([1.0, 0.0])}.get(
+            how, lambda o: np.array([-1.0, 0.0])
+        )
+        returns[form], terminated, success = _gym_return(view, act)
+        assert success == (kind == "success") and terminated == (kind != "time limit")
+    limit = view.dm_env.task.step_limit
+    assert returns["cost"] == pytest.approx(returns["suite"] - limit)
+
+
+def test_unknown_reward_form_is_refused():
+    from fishmj.errors import InputError
+
+    with pytest.raises(InputError, match="reward_form"):
+        gym.make("fish/cruise", reward_form="dense")
