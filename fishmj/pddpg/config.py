@@ -99,6 +99,11 @@ class TrainConfig:
     # short; "velocity" (ours) moves the target along its estimated velocity for the same N_p
     # periods (docs/choices.md). The test-time rule is the controller's own option.
     predict_target: Literal["hold", "velocity"] = "hold"
+    # The training reward: "paper" = eq (10); "time" (ours, fix-point episodes only) = the suite
+    # task's own per-step reward in cost form (reward - 1, so the return pays reaching sooner,
+    # as the eval score does) plus the progress towards the target in units of about the top
+    # speed, a dense signal far from it (fishmj/pddpg/env.py).
+    reward: Literal["paper", "time"] = "paper"
     # Bookkeeping.
     checkpoint_every: int = 50  # episodes (per slot)
 
@@ -134,6 +139,7 @@ class TrainConfig:
             "keep_distance": math.isfinite(self.keep_distance) and self.keep_distance >= 0,
             "observation": self.observation in OBSERVATIONS,
             "predict_target": self.predict_target in PREDICT_TARGETS,
+            "reward": self.reward == "paper" or (self.reward == "time" and self.task == "fixpoint"),
         }
         for name, ok in checks.items():
             if not ok:

@@ -22,6 +22,14 @@ along its velocity for the remaining N_p - 1 periods (``"velocity"``).
 Its reward is eq (10) on that predicted state with phi~' = phi~(s_t), the same convention as
 an ordinary transition (reward of s' against the state the transition starts from). The terminal
 flag is the real outcome of the plant's step.
+
+``reward="time"`` (ours) replaces eq (10) by the suite's per-step reward of ``fish/cruise``
+less 1 (its cost form: the return then pays arriving sooner, as the eval score does) plus the
+progress (d_sg(s) - d_sg(s')) / (SHAPING_SPEED dt), the closing speed in units of about the
+top speed: the potential-based shaping gamma Phi(s') - Phi(s) with Phi = -d_sg / (SHAPING_SPEED
+dt) (which leaves the optimal policy unchanged, Ng et al. 1999) plus a penalty (1 - gamma)
+d_sg(s') / (SHAPING_SPEED dt) on distance; both favour arriving sooner and give a far-away fish
+a dense signal. It is computed on the stored (possibly predicted) next state like eq (10).
 """
 
 from __future__ import annotations
@@ -32,10 +40,14 @@ import numpy as np
 import torch
 
 from fishmj.features import K1, d_max_from_start, reward
+from fishmj.geometry import target_error
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.observation import observe, predict, predicted_target, to_torques
 from fishmj.plants import make_plant
+from fishmj.suite.common import REWARD_MARGIN, step_reward
 from fishmj.suite.fish import sample_fixpoint
+
+SHAPING_SPEED = 0.3  # m/s, about the leader's top speed: one step at it is worth 1 of shaping
 
 
 def episode_rng(gen: torch.Generator) -> np.random.Generator:
@@ -103,6 +115,7 @@ class FixPointEnv:
         slot's episode went. Slots whose episode ended are reset (their next ``obs`` is new)."""
         c = self.cfg
         s_t = self.states()
+        targets_t = self.targets.copy()
         obs = self._observe(s_t, self.target_vel)
         torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
         for plant, tau in zip(self.plants, torques):
@@ -128,13 +141,20 @@ class FixPointEnv:
             )
         real_next_obs = self._observe(s_next, self.target_vel)
         next_obs = self._observe(stored, self.target_vel, stored_targets)
+        if c.reward == "time":
+            d_t = target_error(s_t, targets_t)[0]
+            rew = self._time_reward(d_t, stored, stored_targets)
+            real_rew = self._time_reward(d_t, s_next, self.targets)
+        else:
+            rew = reward(next_obs, obs[:, 1], d_offset=self.d_offset)
+            real_rew = reward(real_next_obs, obs[:, 1], d_offset=self.d_offset)
         out = {
             "obs": obs,
             "act": np.asarray(net_action, float),
             "next_obs": next_obs,
-            "reward": reward(next_obs, obs[:, 1], d_offset=self.d_offset),
+            "reward": rew,
             "terminal": terminal.astype(float),
-            "real_reward": reward(real_next_obs, obs[:, 1], d_offset=self.d_offset),
+            "real_reward": real_rew,
             "success": success,
             "ended": ended,
             "predicted": predicted,
@@ -143,6 +163,13 @@ class FixPointEnv:
         for k in np.flatnonzero(ended):
             self.reset_slot(k)
         return out
+
+    def _time_reward(self, d_t: np.ndarray, s_next: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """``reward="time"`` (module docstring) of transitions from distance ``d_t`` to
+        ``s_next`` (K, 6) towards ``targets`` (K, 2)."""
+        d, phi = target_error(s_next, targets)
+        progress = (d_t - d) / (SHAPING_SPEED * self.plants[0].dt)
+        return step_reward(d, phi, self.cfg.success_distance, REWARD_MARGIN) - 1.0 + progress
 
     def _uniform(self, k: int) -> float:
         """One U(0, 1) draw from slot k's generator."""

@@ -50,6 +50,21 @@ if TYPE_CHECKING:
     from fishmj.runner import Episode
 
 
+REWARD_MARGIN = 2.0  # m beyond the success distance where closeness has fallen to 0.1
+
+
+def step_reward(
+    d: np.ndarray | float, phi: np.ndarray | float, success_distance: float, margin: float
+) -> np.ndarray:
+    """The suite's per-step reward of fish at distance ``d`` and bearing error ``phi``: a
+    Gaussian tolerance on d (1 within ``success_distance``, 0.1 at ``margin`` beyond it) times
+    the heading alignment (3 + cos phi) / 4; elementwise, in [0, 1]."""
+    closeness = rewards.tolerance(
+        np.asarray(d, float), bounds=(0.0, success_distance), margin=margin, sigmoid="gaussian"
+    )
+    return closeness * (3.0 + np.cos(phi)) / 4.0
+
+
 class WaypointTracker:
     """A sequence of target points; the current one advances while the fish is within
     ``switch_distance`` of it (so after a step the target is the first point farther away)."""
@@ -87,7 +102,7 @@ class TargetTask(base.Task):
         roles: list[Role],
         controlled: list[int],
         success_distance: float = 0.3,
-        reward_margin: float = 2.0,
+        reward_margin: float = REWARD_MARGIN,
         random=None,
     ):
         super().__init__(random=random)
@@ -232,10 +247,7 @@ class TargetTask(base.Task):
             left = 0 if self.step_limit is None else max(self.step_limit - physics.plant.steps, 0)
             return float(1 + left)
         d, phi = self.errors(physics)
-        closeness = rewards.tolerance(
-            d, bounds=(0.0, self.success_distance), margin=self.reward_margin, sigmoid="gaussian"
-        )
-        return float(np.mean(closeness * (3.0 + np.cos(phi)) / 4.0))
+        return float(np.mean(step_reward(d, phi, self.success_distance, self.reward_margin)))
 
     # ----- metrics of recorded episodes ------------------------------------------------
     def metrics(self, episode: Episode) -> dict:
