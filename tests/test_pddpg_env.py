@@ -3,11 +3,14 @@
 import math
 
 import numpy as np
+import pytest
 import torch
+from dm_control.utils import rewards
 
 from fishmj.dynamics import rk4_step
+from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import FixPointEnv, draw_episode
+from fishmj.pddpg.env import SHAPING_SPEED, FixPointEnv, draw_episode
 from fishmj.pddpg.observation import observe, to_torques
 
 
@@ -139,3 +142,27 @@ def test_static_targets_draw_no_extra_random_numbers():
     FixPointEnv(TrainConfig(plant="analytic"), [g1])
     draw_episode(TrainConfig(), g2)
     assert torch.rand(1, generator=g1).item() == torch.rand(1, generator=g2).item()
+
+
+def test_time_reward_by_hand_on_the_predicted_state():
+    """reward="time": the suite's per-step reward of the stored next state, less 1, plus the
+    progress in units of SHAPING_SPEED * dt, on the N_p-step prediction like eq (10)."""
+    a = np.array([[0.2, 0.9]])
+    torques = to_torques(a[0], 3.0, 6.0)
+    env, s_t = _env_at(math.radians(40.0), n_p=5, reward="time")
+    tr = env.step(a)
+    pred = s_t
+    for _ in range(5):
+        pred = rk4_step(pred, torques)
+    assert tr["predicted"][0]
+    d0 = math.hypot(6 - s_t[0], 6 - s_t[1])
+    d1 = math.hypot(6 - pred[0], 6 - pred[1])
+    phi1 = math.atan2(6 - pred[1], 6 - pred[0]) - pred[2]
+    close = rewards.tolerance(d1, bounds=(0.0, 0.3), margin=2.0, sigmoid="gaussian")
+    expected = close * (3 + math.cos(phi1)) / 4 - 1 + (d0 - d1) / (SHAPING_SPEED * 0.1)
+    assert math.isclose(tr["reward"][0], expected, rel_tol=1e-12)
+
+
+def test_time_reward_is_for_fixpoint_episodes_only():
+    with pytest.raises(InputError, match="reward"):
+        TrainConfig(reward="time", task="follow")
