@@ -222,3 +222,21 @@ def test_box_qp_matches_a_reference_solution():
     np.testing.assert_allclose(d, x, atol=1e-8)
     np.testing.assert_allclose(H @ d + g + lam, 0.0, atol=1e-10)
     assert np.all(lam[upper] >= 0) and np.all(lam[lower] <= 0)
+
+
+def test_codegen_falls_back_to_portable_flags(monkeypatch, tmp_path):
+    """A compiler that refuses the processor-specific flag still builds the portable library."""
+    import casadi as ca
+
+    from fishmj.controllers import codegen
+
+    if codegen.compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("FISHMJ_CACHE", str(tmp_path))
+    x = ca.SX.sym("x", 2)
+    fn = ca.Function("fishmj_test_sq", [x], [x * x])
+    monkeypatch.setattr(codegen, "NATIVE", ("-fno-such-flag-for-fishmj",))
+    (built,) = codegen.maybe_compiled((fn,), True)
+    assert built.class_name() == "External"
+    np.testing.assert_allclose(codegen.Buffered(built)(np.array([2.0, 3.0]))[0].ravel(), [4, 9])
+    assert len(list(tmp_path.glob("fishmj_test_sq-*.so"))) == 1

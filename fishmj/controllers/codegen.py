@@ -5,7 +5,10 @@ compiler is found (``$CC``, else ``gcc`` or ``cc`` on the PATH) and compilation 
 off (``compile=False``, or the environment variable ``FISHMJ_COMPILE=0``); otherwise, or when
 the build fails, ``fns`` themselves (CasADi's virtual machine: the same numbers, slower).
 Libraries are kept in ``$FISHMJ_CACHE`` (default ``~/.cache/fishmj``) under a hash of the
-generated source and flags, so each distinct function is built once per machine.
+generated source, flags and processor, so each distinct function is built once per machine.
+They are built for this processor (``-march=native``: FMA and vector units, ~1.6x faster
+straight-line code than the portable build), falling back to the portable flags where the
+compiler refuses it.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import platform
 import shutil
 import subprocess
 import tempfile
@@ -25,6 +29,7 @@ import numpy as np
 log = logging.getLogger(__name__)
 
 FLAGS = ("-O2", "-fPIC", "-shared")
+NATIVE = ("-march=native",)  # tried first; a library built so runs only on this processor
 
 
 def compiler() -> str | None:
@@ -53,18 +58,38 @@ def maybe_compiled(
     for fn in fns:
         cg.add(fn)
     source = cg.dump()
-    key = hashlib.sha256((source + cc + " ".join(FLAGS) + ca.__version__).encode()).hexdigest()
-    lib = cache_dir() / f"{name}-{key[:16]}.so"
-    if not lib.exists():
+    for flags in (FLAGS + NATIVE, FLAGS):
+        ident = (
+            source
+            + cc
+            + " ".join(flags)
+            + ca.__version__
+            + (_processor() if NATIVE[0] in flags else "")
+        )
+        lib = cache_dir() / f"{name}-{hashlib.sha256(ident.encode()).hexdigest()[:16]}.so"
+        if lib.exists():
+            break
         try:
-            _build(source, name, cc, lib)
+            _build(source, name, cc, lib, flags)
+            break
         except (OSError, subprocess.CalledProcessError) as exc:
-            log.warning("%s: C build failed (%s); using CasADi's virtual machine", name, exc)
-            return fns
+            if flags == FLAGS:
+                log.warning("%s: C build failed (%s); using CasADi's virtual machine", name, exc)
+                return fns
     return tuple(ca.external(fn.name(), str(lib)) for fn in fns)
 
 
-def _build(source: str, name: str, cc: str, lib: Path) -> None:
+def _processor() -> str:
+    """What ``-march=native`` builds for: the processor's model and feature flags."""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            lines = [ln for ln in fh if ln.startswith(("model name", "flags", "Features"))]
+        return "".join(sorted(set(lines)))
+    except OSError:
+        return platform.platform() + platform.processor() + platform.machine()
+
+
+def _build(source: str, name: str, cc: str, lib: Path, flags: tuple[str, ...] = FLAGS) -> None:
     """Compile ``source`` into ``lib`` (written under a temporary name, then renamed, so that
     concurrent builds never load a half-written library)."""
     lib.parent.mkdir(parents=True, exist_ok=True)
@@ -72,7 +97,7 @@ def _build(source: str, name: str, cc: str, lib: Path) -> None:
         c_file, so = Path(tmp) / f"{name}.c", Path(tmp) / lib.name
         c_file.write_text(source)
         subprocess.run(
-            [cc, *FLAGS, str(c_file), "-o", str(so), "-lm"], check=True, capture_output=True
+            [cc, *flags, str(c_file), "-o", str(so), "-lm"], check=True, capture_output=True
         )
         os.replace(so, lib)
 

@@ -61,10 +61,13 @@ def condensed_functions(cfg: OCPConfig) -> tuple[ca.Function, ca.Function, ca.Fu
         states.append(step(states[-1], ak))
     f = objective(cfg, states, acts, p)
     H, g = ca.hessian(f, u)
+    # expanded to SX: straight-line code, faster compiled (the Hessian: 45 -> 25 us, 17 with
+    # -march=native; its ~80k instructions take ~30 s of gcc, once per machine) and faster in
+    # CasADi's virtual machine too (275 -> 190 us)
     return (
-        ca.Function("nmpc_newton", [u, p], [f, g, ca.densify(H)]),
-        ca.Function("nmpc_gradient", [u, p], [f, g]),
-        ca.Function("nmpc_rollout", [u, p], [ca.horzcat(*states)]),
+        ca.Function("nmpc_newton", [u, p], [f, g, ca.densify(H)]).expand(),
+        ca.Function("nmpc_gradient", [u, p], [f, g]).expand(),
+        ca.Function("nmpc_rollout", [u, p], [ca.horzcat(*states)]).expand(),
     )
 
 
