@@ -240,3 +240,42 @@ def test_codegen_falls_back_to_portable_flags(monkeypatch, tmp_path):
     assert built.class_name() == "External"
     np.testing.assert_allclose(codegen.Buffered(built)(np.array([2.0, 3.0]))[0].ravel(), [4, 9])
     assert len(list(tmp_path.glob("fishmj_test_sq-*.so"))) == 1
+
+
+def test_box_qp_with_an_indefinite_hessian():
+    """Indefinite H: a local minimum where H is positive definite on the free variables of the
+    solution (the exact SQP step), None where a free block it meets is not."""
+    H = np.diag([2.0, -1.0, 3.0])
+    H[0, 2] = H[2, 0] = 0.5
+    g = np.array([1.0, -0.5, -2.0])
+    lo, hi = -np.ones(3), np.ones(3)
+    upper = np.array([False, True, False])  # the negative-curvature variable at its bound
+    d, lam, up, low = box_qp(H, g, lo, hi, upper, np.zeros(3, bool))
+    free = ~(up | low)
+    assert not free[1] and np.all(np.linalg.eigvalsh(H[np.ix_(free, free)]) > 0)
+    np.testing.assert_allclose(H @ d + g + lam, 0.0, atol=1e-12)
+    assert np.all(lam[up] >= 0) and np.all(lam[low] <= 0) and np.all(lam[free] == 0)
+    for e in np.eye(3)[free]:  # no better point along the free directions
+        for t in (-1e-3, 1e-3):
+            q = lambda x: 0.5 * x @ H @ x + g @ x  # noqa: E731
+            assert q(d + t * e) >= q(d)
+    assert box_qp(H, g, lo, hi, np.zeros(3, bool), np.zeros(3, bool)) is None
+
+
+def test_condensed_agrees_with_ipopt_after_target_switches():
+    """Target switches (indefinite Hessians, most actions on bounds): the exact SQP steps
+    converge in few iterations to IPOPT's closed loop."""
+    targets = [np.array([4.0, 3.0]), np.array([1.0, 5.0]), np.array([5.0, 0.0])]
+    runs = {}
+    for name in ("condensed", "ipopt"):
+        ctrl, plant = NMPCController(solver=name), make_plant("analytic")
+        states, actions = [plant.reset(START)[0]], []
+        for k in range(90):
+            actions.append(ctrl.act(states[-1], targets[k // 30]))
+            states.append(plant.step(actions[-1])[0])
+        runs[name] = np.array(states), np.array(actions), ctrl
+    (s_c, a_c, c), (s_ip, a_ip, _) = runs["condensed"], runs["ipopt"]
+    assert np.max(np.hypot(*(s_c[:, :2] - s_ip[:, :2]).T)) < 1e-3
+    assert np.max(np.abs(a_c - a_ip)) < 1e-2
+    assert all(st.status == "ok" for st in c.stats)
+    assert max(st.iterations for st in c.stats[30:]) <= 3  # after the switches (was 6)

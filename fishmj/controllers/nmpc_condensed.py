@@ -8,13 +8,17 @@ zero gaps, so each iteration is an SQP step on the same problem, with the same l
 
 Cost, gradient, Hessian and rollout are CasADi Functions built as C with the machine's compiler
 when there is one (:mod:`fishmj.controllers.codegen`) and called through CasADi's buffers (no DM
-conversions). An iteration makes the Hessian positive definite where it is not (eigenvalues
+conversions). An iteration solves the box-constrained QP by a primal-dual active set method
+warm-started from the previous solve's active bounds, and backtracks on the cost (Armijo).
+Where the Hessian is indefinite, the QP is solved as it is when that converges to a descent
+step with the Hessian positive definite on the free actions (after a target switch most
+actions sit on their bounds, and the exact SQP step converges there in 1-2 iterations where
+the modified one took 3-8); otherwise with the Hessian made positive definite (eigenvalues
 replaced by their magnitudes: steps that follow negative curvature, which is what lets a cold
-start with the target behind converge without the IPOPT rescue), solves the box-constrained QP
-by a primal-dual active set method warm-started from the previous solve's active bounds, and
-backtracks on the cost (Armijo). A positive definite Hessian is kept for a few chord steps
-(gradients only). The solve stops after a step no larger than ``step_tol`` (N or N m), or
-when the projected gradient after a step is below ``_KKT_TOL`` (no QP needed to confirm).
+start with the target behind converge without the IPOPT rescue). A positive definite Hessian
+is kept for a few chord steps (gradients only). The solve stops after a step no larger than
+``step_tol`` (N or N m), or when the projected gradient after a step is below ``_KKT_TOL`` (no
+QP needed to confirm).
 
 Tried first and dropped: CasADi's hpipm interface under sqpmethod (0.2 ms per QP here, and
 "search direction becomes too small" from its accuracy), fatrop (12 interior-point iterations,
@@ -31,6 +35,7 @@ from functools import lru_cache
 
 import casadi as ca
 import numpy as np
+from scipy.linalg.lapack import dpotrf, dpotrs
 from scipy.optimize import lsq_linear
 
 from fishmj.controllers.codegen import Buffered, compiler, maybe_compiled
@@ -77,16 +82,16 @@ def _functions(cfg: OCPConfig, compile: bool) -> tuple[Buffered, ...]:
     return tuple(map(Buffered, maybe_compiled(condensed_functions(cfg), compile)))
 
 
-def _positive_definite(H: np.ndarray) -> tuple[np.ndarray, bool]:
-    """(``H``, True) if it is positive definite, else (``H`` with its eigenvalues replaced by
-    their magnitudes, at least ``_CURVATURE``, False): a Newton step that follows negative
-    curvature downhill instead of stalling on it."""
-    try:
-        np.linalg.cholesky(H)
-        return H, True
-    except np.linalg.LinAlgError:
-        lam, vec = np.linalg.eigh(H)
-        return (vec * np.maximum(np.abs(lam), _CURVATURE)) @ vec.T, False
+def _is_positive_definite(H: np.ndarray) -> bool:
+    """Whether ``H`` has a Cholesky factor (LAPACK directly: 1 us against numpy's 4)."""
+    return dpotrf(H, clean=0)[1] == 0
+
+
+def _modified(H: np.ndarray) -> np.ndarray:
+    """``H`` with its eigenvalues replaced by their magnitudes, at least ``_CURVATURE``: a
+    Newton step that follows negative curvature downhill instead of stalling on it."""
+    lam, vec = np.linalg.eigh(H)
+    return (vec * np.maximum(np.abs(lam), _CURVATURE)) @ vec.T
 
 
 def box_qp(
@@ -97,9 +102,12 @@ def box_qp(
     upper: np.ndarray,
     lower: np.ndarray,
     max_iter: int = 12,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """min 0.5 d'H d + g'd s.t. lo <= d <= hi, H positive definite: (d, lam, upper, lower) with
-    H d + g + lam = 0 (lam >= 0 on the ``upper`` active bounds, <= 0 on the ``lower`` ones).
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+    """min 0.5 d'H d + g'd s.t. lo <= d <= hi: (d, lam, upper, lower) with H d + g + lam = 0
+    (lam >= 0 on the ``upper`` active bounds, <= 0 on the ``lower`` ones), H positive definite
+    on the free variables of the solution (a local minimum; the global one where H is positive
+    definite). None where H is not positive definite on the free variables of an active set
+    the iteration visits, or it does not settle and H is not positive definite.
 
     The primal-dual active set method (Hintermueller, Ito & Kunisch 2002) from the active sets
     ``upper``/``lower`` settles in one or two solves when warm-started; should it cycle (it may,
@@ -108,15 +116,21 @@ def box_qp(
         d = np.where(upper, hi, np.where(lower, lo, 0.0))
         free = np.flatnonzero(~(upper | lower))
         if free.size:  # H[free] @ d = H[free, active] d[active], as d[free] = 0 here
-            d[free] = -np.linalg.solve(H[free[:, None], free], g[free] + H[free] @ d)
+            chol, info = dpotrf(H[free[:, None], free], clean=0)
+            if info:
+                return None
+            d[free] = -dpotrs(chol, g[free] + H[free] @ d)[0]
         lam = -(H @ d + g)
         lam[free] = 0.0
         new_upper = lam + (d - hi) > 0.0
         new_lower = (lam + (d - lo) < 0.0) & ~new_upper
         if not ((new_upper ^ upper).any() or (new_lower ^ lower).any()):
-            return np.clip(d, lo, hi), lam, upper, lower
+            return np.minimum(np.maximum(d, lo), hi), lam, upper, lower
         upper, lower = new_upper, new_lower
-    chol = np.linalg.cholesky(H)  # 0.5 d'H d + g'd = 0.5 |L'd + L^-1 g|^2 + const
+    try:
+        chol = np.linalg.cholesky(H)  # 0.5 d'H d + g'd = 0.5 |L'd + L^-1 g|^2 + const
+    except np.linalg.LinAlgError:
+        return None
     d = lsq_linear(chol.T, -np.linalg.solve(chol, g), (lo, hi), method="bvls", tol=1e-12).x
     lam = -(H @ d + g)
     upper, lower = (d >= hi) & (lam > 0.0), (d <= lo) & (lam < 0.0)
@@ -161,21 +175,31 @@ class CondensedNewton:
     def _solve(self, u, p, lo, hi, upper, lower) -> tuple[str, int, tuple | None]:
         """Newton iterations: (status, iterations, (actions, their bound multipliers,
         predicted states) or None on failure). Where the exact Hessian is positive definite it
-        is kept for ``_REFRESH`` iterations (chord steps: a gradient costs ~2 us, a Hessian
-        ~50); where it is not, it is evaluated at every iterate."""
+        is kept for ``_REFRESH`` iterations (chord steps: a gradient costs ~5 us, a Hessian
+        ~20); where it is not, it is evaluated at every iterate, and its QP is solved as it is
+        where that gives a descent step (positive definite on the free actions: the exact SQP
+        step, converging quadratically), else with the modified Hessian (:func:`_modified`)."""
         newton, gradient, rollout = self.functions
-        u = np.clip(u, lo, hi)
+        u = np.minimum(np.maximum(u, lo), hi)
         f, g, H, convex, since = None, None, None, False, 0
         for it in range(self.max_iter):
+            qp = None
             if not convex or since == _REFRESH:
                 f, g, H = newton(u, p)
                 f, g = float(f[0, 0]), g.ravel()
                 if not (np.isfinite(f) and np.all(np.isfinite(g)) and np.all(np.isfinite(H))):
                     return "nonfinite", it, None
-                H, convex = _positive_definite(H)
-                since = 0
+                convex, since = _is_positive_definite(H), 0
+                if not convex:
+                    qp = box_qp(H, g, lo - u, hi - u, upper, lower)
+                    if qp is not None and not g @ qp[0] < 0.0:
+                        qp = None
+                    if qp is None:
+                        qp = box_qp(_modified(H), g, lo - u, hi - u, upper, lower)
             since += 1
-            d, lam, upper, lower = box_qp(H, g, lo - u, hi - u, upper, lower)
+            if qp is None:
+                qp = box_qp(H, g, lo - u, hi - u, upper, lower)
+            d, lam, upper, lower = qp
             if abs(d).max() <= self.step_tol:
                 u = np.minimum(np.maximum(u + d, lo), hi)
                 return "ok", it + 1, (u, lam, rollout(u, p)[0])
