@@ -17,3 +17,7 @@ if ! .venv/bin/python -c "import torch" 2>/dev/null; then
   fi
 fi
 "${pip[@]}" -e ".[dev]"
+# NMPC's cost, gradient and Hessian as C for this processor: built once per machine (~30-40 s of
+# gcc with a compiler present; cached in ${FISHMJ_CACHE:-~/.cache/fishmj}), so the first demo or
+# test does not pay for it. Without a compiler NMPC runs in CasADi's virtual machine instead.
+.venv/bin/python -c "from fishmj.controllers import make_controller; make_controller('nmpc')"
