@@ -63,18 +63,23 @@ def test_leaving_the_pool_is_not_absorbed():
     assert ts.discount == 0.0 and 0.0 <= ts.reward <= 1.0 and not env.task.success(env.physics)
 
 
-def test_runner_gym_and_eval_score_agree():
-    _, ep = _episode("los", "mujoco", 5)
-    view = gym.make("fish/cruise", random=5)  # the gymnasium view's default plant is mujoco
+def _gym_return(view, actions) -> tuple[float, bool, bool]:
+    """Run ``actions(obs_dict)`` in a gymnasium view to its end: return, terminated, success."""
     task, physics = view.dm_env.task, view.dm_env.physics
-    policy = ControllerPolicy(task, ["los"])
     view.reset()
     done, total = False, 0.0
     while not done:
         obs = {"state": physics.observed_states(), "target": task.targets(physics)}
-        _, reward, terminated, truncated, info = view.step(policy(obs))
+        _, reward, terminated, truncated, info = view.step(actions(obs))
         total, done = total + reward, terminated or truncated
-    assert terminated and info["is_success"]
+    return total, terminated, info["is_success"]
+
+
+def test_runner_gym_and_eval_score_agree():
+    _, ep = _episode("los", "mujoco", 5)
+    view = gym.make("fish/cruise", random=5)  # the gymnasium view's default plant is mujoco
+    total, terminated, success = _gym_return(view, ControllerPolicy(view.dm_env.task, ["los"]))
+    assert terminated and success
     assert total == pytest.approx(ep.episode_return)
     cell = run_cell(
         {
@@ -88,18 +93,6 @@ def test_runner_gym_and_eval_score_agree():
     )
     assert cell["success"] and cell["return"] == pytest.approx(ep.episode_return)
     assert cell["score"] == pytest.approx(1000.0 * ep.episode_return / 300)
-
-
-def _gym_return(view, actions) -> tuple[float, bool, bool]:
-    """Run ``actions(obs_dict)`` in a gymnasium view to its end: return, terminated, success."""
-    task, physics = view.dm_env.task, view.dm_env.physics
-    view.reset()
-    done, total = False, 0.0
-    while not done:
-        obs = {"state": physics.observed_states(), "target": task.targets(physics)}
-        _, reward, terminated, truncated, info = view.step(actions(obs))
-        total, done = total + reward, terminated or truncated
-    return total, terminated, info["is_success"]
 
 
 @pytest.mark.parametrize(
