@@ -12,7 +12,10 @@ many processes at once and adds their rates (two cores, one thread each).
 The end-to-end rows time the real training loop (``Trainer._step``: act, the plant, the
 N_p-step analytic predictor, the buffer and one update per slot) on ``--plant`` for fix-point
 and follow episodes, beside the update-only rate of the same K and dtype in the same run
-(``e2e_ratio``). Readable tables, then one JSON line.
+(``e2e_ratio``), and against the training loop's own learner updating alone on one of its
+buffer's batches, timed in chunks that alternate with whole steps (``same_ratio``: the same
+learner, memory and load on both sides, so what it shows is the cost of everything but the
+update). Readable tables, then one JSON line.
 
     python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--ks 1,6,30]
                                      [--e2e-steps 300]
@@ -127,6 +130,25 @@ def _rate(step, seeds: int, n: int, chunks: int = 5) -> tuple[float, float]:
     return statistics.median(wall), statistics.median(cpu)
 
 
+def _interleaved(
+    update, step, seeds: int, n: int, chunks: int = 5
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Median seed-updates/s (wall, CPU) of ``update`` alone and of ``step`` (the whole
+    training step), timed in alternating chunks in one process, so that both see the same
+    load, caches and learner."""
+    per = max(1, n // chunks)
+    rates: dict[int, tuple[list[float], list[float]]] = {0: ([], []), 1: ([], [])}
+    for _ in range(chunks):
+        for i, fn in enumerate((update, step)):
+            t0, c0 = time.perf_counter(), time.process_time()
+            for _ in range(per):
+                fn()
+            rates[i][0].append(per * seeds / (time.perf_counter() - t0))
+            rates[i][1].append(per * seeds / (time.process_time() - c0))
+    med = {i: (statistics.median(w), statistics.median(c)) for i, (w, c) in rates.items()}
+    return med[0], med[1]
+
+
 def measure(threads: int, updates: int, ks: tuple[int, ...] = (1, 6, 30)) -> list[dict]:
     torch.set_num_threads(threads)
     g = torch.Generator().manual_seed(0)
@@ -196,6 +218,10 @@ def measure_end_to_end(
                     while tr.steps < cfg.learning_starts:  # warm-up: no updates yet
                         tr._step()
                     e2e = _rate(tr._step, k, steps * k)
+                    batch = tr.buffer.sample(BATCH, tr.gens)
+                    same, e2e_same = _interleaved(
+                        lambda tr=tr, batch=batch: tr.agent.update(batch), tr._step, k, steps * k
+                    )
                 rows.append(
                     {
                         "task": task,
@@ -204,6 +230,12 @@ def measure_end_to_end(
                         "threads": used,
                         "end_to_end": e2e[0],
                         "end_to_end_cpu": e2e[1],
+                        "same_update": same[0],
+                        "same_update_cpu": same[1],
+                        "same_end_to_end": e2e_same[0],
+                        "same_end_to_end_cpu": e2e_same[1],
+                        "same_ratio": e2e_same[0] / same[0],
+                        "same_ratio_cpu": e2e_same[1] / same[1],
                     }
                 )
     return rows
@@ -259,11 +291,13 @@ def main() -> None:
     if e2e:
         print(
             f"\nend to end on {a.plant} (seed-updates/s per wall second; ratio to the "
-            "update-only rate of the same K and dtype above)"
+            "update-only rate of the same K and dtype above; same_cpu: the training loop's own "
+            "learner updating alone, timed in chunks alternating with the whole step, and the "
+            "whole step's CPU rate as a ratio of it)"
         )
         print(
             f"{'task':>8} {'K':>3} {'dtype':>5} {'e2e':>8} {'ratio':>6}   {'e2e_cpu':>8} "
-            f"{'ratio':>6}"
+            f"{'ratio':>6}   {'same_cpu':>8} {'ratio':>6}"
         )
     for r in e2e:
         upd = next(u for u in rows if u["K"] == r["K"] and u["dtype"] == r["dtype"])
@@ -272,6 +306,7 @@ def main() -> None:
         print(
             f"{r['task']:>8} {r['K']:>3} {r['dtype']:>5} {r['end_to_end']:>8.1f} "
             f"{r['e2e_ratio']:>6.2f}   {r['end_to_end_cpu']:>8.1f} {r['e2e_ratio_cpu']:>6.2f}"
+            f"   {r['same_update_cpu']:>8.1f} {r['same_ratio_cpu']:>6.2f}"
         )
     machine = {
         "cpu": platform.processor() or platform.machine(),
