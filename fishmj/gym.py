@@ -17,7 +17,11 @@ only a runaway step could reach an envelope; values beyond it are clipped.
 suite's reward - 1, the absorbing success step 0 (instead of 1 + the steps left) and a pool exit
 its reward - 1 - the steps left, so a cost-form return is the suite's return - T exactly, ranks
 episodes the same, and no per-step reward depends on the (unobserved) time left
-(docs/choices.md).
+(docs/choices.md). ``reward_form="progress"`` adds to each cost-form step the progress towards
+the target, (d_sg before - d_sg after) / (SHAPING_SPEED dt), a dense signal far from it where
+the suite's reward is ~0; its return is the cost form's plus (d_sg at the start - d_sg at the
+end) / (SHAPING_SPEED dt), so it favours ending nearer too: a form to learn from, while
+comparisons read the suite's return.
 """
 
 from __future__ import annotations
@@ -32,8 +36,9 @@ from fishmj import suite
 from fishmj.errors import InputError
 from fishmj.geometry import POOL_SIZE, wrap_angle
 from fishmj.state import PHI
+from fishmj.suite.common import SHAPING_SPEED
 
-REWARD_FORMS = ("suite", "cost")
+REWARD_FORMS = ("suite", "cost", "progress")
 _SPEED, _FEATURE, _REACH = 10.0, 1e3, 3.0 * POOL_SIZE * np.sqrt(2.0)
 ENVELOPES: dict[str, tuple[list[float], list[float]]] = {
     "state": (
@@ -108,7 +113,11 @@ class FishGymEnv(gymnasium.Env):
         if seed is not None:
             self._env.task._random = np.random.RandomState(seed)
         ts = self._env.reset()
+        self._distance = self._d_sg()
         return self._observation(ts.observation), {"is_success": False}
+
+    def _d_sg(self) -> float:
+        return float(self._env.task.errors(self._env.physics)[0][0])
 
     def step(self, action):
         ts = self._env.step(np.asarray(action, dtype=np.float64))
@@ -116,8 +125,11 @@ class FishGymEnv(gymnasium.Env):
         truncated = bool(ts.last() and not terminated)
         info = {"is_success": bool(self._env.task.success(self._env.physics))}
         reward = float(ts.reward)
-        if self.reward_form == "cost":
+        if self.reward_form != "suite":
             reward = self._cost(reward, terminated)
+        if self.reward_form == "progress":
+            before, self._distance = self._distance, self._d_sg()
+            reward += (before - self._distance) / (SHAPING_SPEED * self._env.physics.plant.dt)
         return self._observation(ts.observation), reward, terminated, truncated, info
 
     def _cost(self, reward: float, terminated: bool) -> float:

@@ -10,8 +10,9 @@ from dm_control.utils import rewards
 from fishmj.dynamics import rk4_step
 from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import SHAPING_SPEED, FixPointEnv, draw_episode
+from fishmj.pddpg.env import FixPointEnv, draw_episode
 from fishmj.pddpg.observation import observe, to_torques
+from fishmj.suite.common import SHAPING_SPEED
 
 
 def test_normalisation_and_reward_by_hand():

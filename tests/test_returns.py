@@ -9,6 +9,7 @@ from fishmj.controllers.los import LOSController
 from fishmj.geometry import target_error
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.studies.cells import run_cell
+from fishmj.suite.common import SHAPING_SPEED
 
 PLANTS = ("analytic", "mujoco-exact", "mujoco")
 
@@ -103,9 +104,10 @@ def test_runner_gym_and_eval_score_agree():
         ("time limit", {"random": 0, "start": (2.0, 4.0, 0.0), "target": (6.0, 4.0)}, "still"),
     ],
 )
-def test_cost_form_is_the_suite_return_less_the_step_limit(case):
+def test_cost_and_progress_forms_against_the_suite_return(case):
+    """cost = suite - step limit; progress = cost + (d_sg start - d_sg end) / (0.3 m/s * dt)."""
     kind, kwargs, how = case
-    returns = {}
+    returns, ends = {}, {}
     for form in gym.REWARD_FORMS:
         view = gym.make("fish/cruise", plant="analytic", reward_form=form, **kwargs)
         policy = ControllerPolicy(view.dm_env.task, ["los"])
@@ -114,8 +116,14 @@ def test_cost_form_is_the_suite_return_less_the_step_limit(case):
         )
         returns[form], terminated, success = _gym_return(view, act)
         assert success == (kind == "success") and terminated == (kind != "time limit")
+        ends[form] = view.dm_env.task.errors(view.dm_env.physics)[0][0]
+    fresh = gym.make("fish/cruise", plant="analytic", **kwargs)  # the same first episode
+    fresh.reset()
+    start = fresh.dm_env.task.errors(fresh.dm_env.physics)[0][0]
     limit = view.dm_env.task.step_limit
     assert returns["cost"] == pytest.approx(returns["suite"] - limit)
+    progress = (start - ends["progress"]) / (SHAPING_SPEED * 0.1)
+    assert returns["progress"] == pytest.approx(returns["cost"] + progress)
 
 
 def test_unknown_reward_form_is_refused():

@@ -44,10 +44,8 @@ from fishmj.geometry import target_error
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.observation import observe, predict, predicted_target, to_torques
 from fishmj.plants import make_plant
-from fishmj.suite.common import REWARD_MARGIN, step_reward
+from fishmj.suite.common import REWARD_MARGIN, SHAPING_SPEED, step_reward
 from fishmj.suite.fish import sample_fixpoint
-
-SHAPING_SPEED = 0.3  # m/s, about the leader's top speed: one step at it is worth 1 of shaping
 
 
 def episode_rng(gen: torch.Generator) -> np.random.Generator:

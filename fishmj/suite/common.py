@@ -51,6 +51,9 @@ if TYPE_CHECKING:
 
 
 REWARD_MARGIN = 2.0  # m beyond the success distance where closeness has fallen to 0.1
+# m/s, about the leader's top speed: the unit of the progress shaping that PDDPG's "time"
+# reward and the gymnasium view's "progress" form add (one control period at it is worth 1)
+SHAPING_SPEED = 0.3
 
 
 def step_reward(
