@@ -31,7 +31,9 @@ import gymnasium  # noqa: E402
 import numpy as np  # noqa: E402
 import stable_baselines3 as sb3  # noqa: E402
 import torch  # noqa: E402
+from stable_baselines3.common.monitor import Monitor  # noqa: E402
 from stable_baselines3.common.noise import NormalActionNoise  # noqa: E402
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from machine import machine_info  # noqa: E402
@@ -61,13 +63,19 @@ def make_env(plant: str, obs: str, reward_form: str = "suite") -> gymnasium.Env:
     )
 
 
-def train(algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float, form: str):
-    """The trained model and the training wall time in s."""
+def train(
+    algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float, form: str, norm: bool
+):
+    """The trained model, its observation map (VecNormalize's running standardisation with
+    ``norm``, frozen after training; else the identity) and the training wall time in s."""
     env = make_env(plant, obs, form)
+    vec = None
+    if norm:
+        vec = VecNormalize(DummyVecEnv([lambda: Monitor(env)]), norm_obs=True, norm_reward=False)
     noise = None if algo == "sac" else NormalActionNoise(np.zeros(2), 0.1 * np.ones(2))
     model = ALGOS[algo](
         "MlpPolicy",
-        env,
+        vec or env,
         action_noise=noise,
         learning_starts=5000,
         gamma=gamma,
@@ -77,10 +85,14 @@ def train(algo: str, steps: int, plant: str, obs: str, seed: int, gamma: float, 
     )
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps, log_interval=50)
-    return model, time.perf_counter() - t0
+    seconds = time.perf_counter() - t0
+    if vec is None:
+        return model, (lambda o: o), seconds
+    vec.training = False
+    return model, vec.normalize_obs, seconds
 
 
-def evaluate(model, plant: str, obs: str, seed: int, episodes: int) -> dict:
+def evaluate(model, observe, plant: str, obs: str, seed: int, episodes: int) -> dict:
     """Success rate, mean (suite-form) return and mean episode length of deterministic
     episodes."""
     env = make_env(plant, obs)
@@ -89,7 +101,7 @@ def evaluate(model, plant: str, obs: str, seed: int, episodes: int) -> dict:
         obs, info = env.reset(seed=seed + 1000 + i)
         done, ret, n = False, 0.0, 0
         while not done:
-            action, _ = model.predict(obs, deterministic=True)
+            action, _ = model.predict(observe(obs), deterministic=True)
             obs, reward, terminated, truncated, info = env.step(action)
             ret, n, done = ret + reward, n + 1, terminated or truncated
         success.append(info["is_success"])
@@ -121,17 +133,30 @@ def main() -> None:
         default="suite",
         help="training rewards: the suite's, or its cost form (same ranking; fishmj/gym.py)",
     )
+    parser.add_argument(
+        "--normalize-obs",
+        action="store_true",
+        help="standardise observations with SB3's VecNormalize (running mean and std, frozen "
+        "for the evaluation); the egocentric entries reach ~10 (eq 9's d~ starts at k1 = 10)",
+    )
     parser.add_argument("--episodes-eval", type=int, default=100)
     parser.add_argument("--save", type=Path, help="save the trained model here (.zip)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    model, train_s = train(
-        args.algo, args.steps, args.plant, args.obs, args.seed, args.gamma, args.reward_form
+    model, observe, train_s = train(
+        args.algo,
+        args.steps,
+        args.plant,
+        args.obs,
+        args.seed,
+        args.gamma,
+        args.reward_form,
+        args.normalize_obs,
     )
     if args.save:
         model.save(args.save)
     t0 = time.perf_counter()
-    res = evaluate(model, args.plant, args.obs, args.seed, args.episodes_eval)
+    res = evaluate(model, observe, args.plant, args.obs, args.seed, args.episodes_eval)
     eval_s = time.perf_counter() - t0
     print(
         f"{'algo':5} {'plant':13} {'steps':>7} {'steps/s':>8} {'episodes':>8} {'success':>8} "
@@ -152,6 +177,7 @@ def main() -> None:
                 "seed": args.seed,
                 "gamma": args.gamma,
                 "reward_form": args.reward_form,
+                "normalize_obs": args.normalize_obs,
                 "steps": args.steps,
                 "episodes_eval": args.episodes_eval,
                 **res,
