@@ -8,10 +8,13 @@ episodes on seeds the training never saw (``seed + 1000 + i``) and reports the s
 ends are the suite's defaults. ``--obs``: ``egocentric`` (default) feeds the policy the observation
 entries ``error`` (d_sg in m, phi_sg), ``normalised`` (eq 9, what PDDPG's actor sees) and
 ``reward_terms`` (eq 10's terms) through gymnasium's FilterObservation + FlattenObservation;
-``all`` is the view's ``flat=True`` (every entry, absolute positions included). One CPU thread
-(``OMP_NUM_THREADS=1`` is set if unset). Progress (SB3's rollout table, success rate included)
-every 50 episodes on stdout; a readable table, then one JSON line. Needs the ``sb3`` extra (``pip
-install fishmj[sb3]``).
+``all`` is the view's ``flat=True`` (every entry, absolute positions included). ``--reward-form``
+trains on the view's ``suite`` rewards (default), their ``cost`` form (the same return less the
+step limit) or ``progress`` (the cost form plus progress towards the target); the evaluation
+reads the suite's return. ``--normalize-obs`` standardises observations with VecNormalize. One
+CPU thread (``OMP_NUM_THREADS=1`` is set if unset). Progress (SB3's rollout table, success rate
+included) every 50 episodes on stdout; a readable table, then one JSON line. Needs the ``sb3``
+extra (``pip install fishmj[sb3]``).
 
     python benchmarks/sb3_cruise.py --algo td3 --steps 100000 --plant mujoco --seed 0
 """
