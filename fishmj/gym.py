@@ -18,10 +18,10 @@ suite's reward - 1, the absorbing success step 0 (instead of 1 + the steps left)
 its reward - 1 - the steps left, so a cost-form return is the suite's return - T exactly, ranks
 episodes the same, and no per-step reward depends on the (unobserved) time left
 (docs/choices.md). ``reward_form="progress"`` adds to each cost-form step the progress towards
-the target, (d_sg before - d_sg after) / (SHAPING_SPEED dt), a dense signal far from it where
-the suite's reward is ~0; its return is the cost form's plus (d_sg at the start - d_sg at the
-end) / (SHAPING_SPEED dt), so it favours ending nearer too: a form to learn from, while
-comparisons read the suite's return.
+the target, (d_sg before - d_sg after) / (SHAPING_SPEED dt) (``suite.common.progress``), a dense
+signal far from it where the suite's reward is ~0; its return is the cost form's plus (d_sg at
+the start - d_sg at the end) / (SHAPING_SPEED dt), so it favours ending nearer too: a form to
+learn from, while comparisons read the suite's return.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from fishmj import suite
 from fishmj.errors import InputError
 from fishmj.geometry import POOL_SIZE, wrap_angle
 from fishmj.state import PHI
-from fishmj.suite.common import SHAPING_SPEED
+from fishmj.suite.common import progress
 
 REWARD_FORMS = ("suite", "cost", "progress")
 _SPEED, _FEATURE, _REACH = 10.0, 1e3, 3.0 * POOL_SIZE * np.sqrt(2.0)
@@ -129,7 +129,7 @@ class FishGymEnv(gymnasium.Env):
             reward = self._cost(reward, terminated)
         if self.reward_form == "progress":
             before, self._distance = self._distance, self._d_sg()
-            reward += (before - self._distance) / (SHAPING_SPEED * self._env.physics.plant.dt)
+            reward += float(progress(before, self._distance, self._env.physics.plant.dt))
         return self._observation(ts.observation), reward, terminated, truncated, info
 
     def _cost(self, reward: float, terminated: bool) -> float:
@@ -137,8 +137,7 @@ class FishGymEnv(gymnasium.Env):
         task, physics = self._env.task, self._env.physics
         if terminated and task.absorbed(physics):
             return 0.0  # the suite paid 1 + the steps left
-        left = 0 if task.step_limit is None else max(task.step_limit - physics.plant.steps, 0)
-        return reward - 1.0 - (left if terminated else 0)
+        return reward - 1.0 - (task.steps_left(physics) if terminated else 0)
 
     def render(self):
         return self._env.physics.render(480, 640, camera_id=self.camera)

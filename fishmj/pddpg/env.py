@@ -44,7 +44,7 @@ from fishmj.geometry import target_error
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.observation import observe, predict, predicted_target, to_torques
 from fishmj.plants import make_plant
-from fishmj.suite.common import REWARD_MARGIN, SHAPING_SPEED, step_reward
+from fishmj.suite.common import REWARD_MARGIN, progress, step_reward
 from fishmj.suite.fish import sample_fixpoint
 
 
@@ -113,7 +113,7 @@ class FixPointEnv:
         slot's episode went. Slots whose episode ended are reset (their next ``obs`` is new)."""
         c = self.cfg
         s_t = self.states()
-        targets_t = self.targets.copy()
+        d_t = target_error(s_t, self.targets)[0] if c.reward == "time" else None
         obs = self._observe(s_t, self.target_vel)
         torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
         for plant, tau in zip(self.plants, torques):
@@ -139,8 +139,7 @@ class FixPointEnv:
             )
         real_next_obs = self._observe(s_next, self.target_vel)
         next_obs = self._observe(stored, self.target_vel, stored_targets)
-        if c.reward == "time":
-            d_t = target_error(s_t, targets_t)[0]
+        if d_t is not None:
             rew = self._time_reward(d_t, stored, stored_targets)
             real_rew = self._time_reward(d_t, s_next, self.targets)
         else:
@@ -166,8 +165,8 @@ class FixPointEnv:
         """``reward="time"`` (module docstring) of transitions from distance ``d_t`` to
         ``s_next`` (K, 6) towards ``targets`` (K, 2)."""
         d, phi = target_error(s_next, targets)
-        progress = (d_t - d) / (SHAPING_SPEED * self.plants[0].dt)
-        return step_reward(d, phi, self.cfg.success_distance, REWARD_MARGIN) - 1.0 + progress
+        shaping = progress(d_t, d, self.plants[0].dt)
+        return step_reward(d, phi, self.cfg.success_distance, REWARD_MARGIN) - 1.0 + shaping
 
     def _uniform(self, k: int) -> float:
         """One U(0, 1) draw from slot k's generator."""

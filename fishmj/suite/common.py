@@ -68,6 +68,13 @@ def step_reward(
     return closeness * (3.0 + np.cos(phi)) / 4.0
 
 
+def progress(d_before: np.ndarray | float, d_after: np.ndarray | float, dt: float) -> np.ndarray:
+    """The distance closed in one control period of ``dt`` s, in units of ``SHAPING_SPEED``
+    (1 at about top speed straight at the target): the shaping term of PDDPG's "time" reward
+    and of the gymnasium view's "progress" form."""
+    return (np.asarray(d_before, float) - d_after) / (SHAPING_SPEED * dt)
+
+
 class WaypointTracker:
     """A sequence of target points; the current one advances while the fish is within
     ``switch_distance`` of it (so after a step the target is the first point farther away)."""
@@ -240,6 +247,10 @@ class TargetTask(base.Task):
         obs["reward_terms"] = terms.reshape(self._shape(3))
         return obs
 
+    def steps_left(self, physics: FishPhysics) -> int:
+        """Control steps left to the time limit (0 without one)."""
+        return 0 if self.step_limit is None else max(self.step_limit - physics.plant.steps, 0)
+
     def absorbed(self, physics: FishPhysics) -> bool:
         """Whether the episode ends in its absorbing success state (mission accomplished)."""
         return self._mission_over(physics) and self.success(physics)
@@ -247,8 +258,7 @@ class TargetTask(base.Task):
     def get_reward(self, physics: FishPhysics) -> float:
         """The per-step reward; on the absorbing success step, 1 for it and each step left."""
         if self.absorbed(physics):
-            left = 0 if self.step_limit is None else max(self.step_limit - physics.plant.steps, 0)
-            return float(1 + left)
+            return float(1 + self.steps_left(physics))
         d, phi = self.errors(physics)
         return float(np.mean(step_reward(d, phi, self.success_distance, self.reward_margin)))
 
