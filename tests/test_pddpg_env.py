@@ -11,7 +11,7 @@ from fishmj.dynamics import rk4_step
 from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv, draw_episode
-from fishmj.pddpg.observation import observe, to_torques
+from fishmj.pddpg.observation import observe, observe_as, to_torques
 from fishmj.suite.common import SHAPING_SPEED
 
 
@@ -31,6 +31,25 @@ def test_normalisation_and_reward_by_hand():
     expected = -0.4 * abs(dn) - 0.4 * abs(pn) - 0.2 * abs(pn - obs[1])
     assert np.allclose(tr["next_obs"][0], [dn, pn])
     assert math.isclose(tr["reward"][0], expected, rel_tol=1e-12)
+
+
+def test_motion_observation_by_hand():
+    # Fish facing +y (phi = pi/2) moving (u, v, r) = (0.2, -0.05, 1.5); target moving +x at 0.1.
+    state = np.array([1.0, 1.0, math.pi / 2, 0.2, -0.05, 1.5])
+    target, vel = np.array([4.0, 5.0]), np.array([0.1, 0.0])
+    obs = observe_as("motion", state, target, 10.0, vel)
+    base = observe(state, target, d_max=10.0)
+    body = [0.0, -0.1]  # +x in a frame facing +y
+    expected = [*base, *(10 * np.array(body) / 0.5), 10 * 0.2 / 0.5, 10 * -0.05 / 0.5, 10 * 1.5 / 5]
+    assert np.allclose(obs, expected)
+    assert np.allclose(observe_as("velocities", state, target, 10.0, vel), expected[:6])
+    assert np.allclose(observe_as("paper", state, target, 10.0, vel), base)
+    cfg = TrainConfig(nps=[0], plant="analytic", observation="motion")
+    env = FixPointEnv(cfg, [torch.Generator().manual_seed(0)])
+    env.plants[0].reset(state)
+    env.targets[0], env.d_max[0] = target, 10.0
+    assert env.obs().shape == (1, cfg.obs_dim) == (1, 7)
+    assert np.allclose(env.obs()[0, -3:], expected[-3:])
 
 
 def test_bilateral_thrust_correction():

@@ -19,6 +19,7 @@ from fishmj.cli import main
 from fishmj.controllers import make_controller
 from fishmj.pddpg.agent import DDPG
 from fishmj.pddpg.config import TrainConfig
+from fishmj.pddpg.threads import warn_emulated_bf16
 from fishmj.pddpg.trainer import Trainer
 
 TINY = dict(
@@ -293,3 +294,14 @@ def test_resume_with_more_episodes_is_the_longer_run(tmp_path):
     assert _same_policy(tmp_path / "full/policy_s2_np5.npz", tmp_path / "grown/policy_s2_np5.npz")
     fewer = [a if a != "6" else "5" for a in _train_cmd(tmp_path / "grown", "--resume")[1:]]
     assert main(fewer) == 2
+
+
+def test_bf16_on_a_cpu_without_native_bf16_is_warned(capsys, monkeypatch):
+    monkeypatch.setattr(torch.backends.cpu, "get_cpu_capability", lambda: "AVX2")
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    warn_emulated_bf16(True)
+    assert "no native bf16" in capsys.readouterr().err
+    warn_emulated_bf16(False)
+    monkeypatch.setattr(torch.backends.cpu, "get_cpu_capability", lambda: "AVX512")
+    warn_emulated_bf16(True)
+    assert capsys.readouterr().err == ""

@@ -4,7 +4,7 @@ The default policies are the shipped ones, ``policies/leader_np5.npz`` (fix-poin
 paper's state) and ``policies/follower_np5.npz`` (follow episodes, the ``target_velocity``
 observation, predicted transitions moving the target along its velocity; the paper-faithful
 follower is ``policies/follower_np5_paper.npz``; see ``policies/README.md``). The observation is
-the one the policy records (``observation`` meta): for ``target_velocity`` / ``velocities`` the
+the one the policy records (``observation`` meta): for every one but ``paper`` the
 controller estimates the target's velocity from successive targets exactly as the trainer did.
 d_max follows eq (8): it is re-taken as the distance from the fish to the target whenever the
 target point changes (Sec. 3.1.1, "dynamically updating the target point"), unless the policy or
@@ -38,7 +38,7 @@ from fishmj.pddpg.checkpoint import load_policy
 from fishmj.pddpg.observation import (
     PREDICT_TARGETS,
     TargetVelocity,
-    observe,
+    observe_as,
     predict,
     predicted_target,
     to_torques,
@@ -110,13 +110,7 @@ class PDDPGController(Controller):
         if self.predict_at_test and self.n_p > 0 and abs(state[5]) > self.yaw_threshold:
             seen = predict(state, self._last_torques, self.n_p, self.params, self.dt)
             seen_target = predicted_target(target, velocity, self.n_p, self.predict_target, self.dt)
-        obs = observe(
-            seen,
-            seen_target,
-            self._d_max,
-            None if self.observation == "paper" else velocity,
-            own_velocity=self.observation == "velocities",
-        )
+        obs = observe_as(self.observation, seen, seen_target, self._d_max, velocity)
         torques = to_torques(
             self.network_action(obs),
             float(self.meta["thrust_half_range"]),

@@ -91,8 +91,9 @@ class TrainConfig:
     # What the networks see: "paper" = eq (9)'s (d~, phi~); "target_velocity" (ours) adds the
     # target's body-frame velocity (finite differences of the targets, the same at test time;
     # fishmj/pddpg/observation.py), so a follower can match a moving point's speed;
-    # "velocities" adds the fish's own (u, v) as well, so the closing speed is observable.
-    observation: Literal["paper", "target_velocity", "velocities"] = "paper"
+    # "velocities" adds the fish's own (u, v) as well, so the closing speed is observable;
+    # "motion" adds its yaw rate r too, so a turn can be stopped on the bearing.
+    observation: Literal["paper", "target_velocity", "velocities", "motion"] = "paper"
     # Where a predicted transition puts the target: "hold" (the paper; its targets are static)
     # keeps the target of the real step, so against a moving target the fish's N_p-step
     # prediction looks N_p - 1 periods closer than it can be and the learned thrust falls

@@ -42,7 +42,7 @@ import torch
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import target_error
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.observation import observe, predict, predicted_target, to_torques
+from fishmj.pddpg.observation import observe_as, predict, predicted_target, to_torques
 from fishmj.plants import make_plant
 from fishmj.suite.common import REWARD_MARGIN, progress, step_reward
 from fishmj.suite.fish import sample_fixpoint
@@ -98,11 +98,9 @@ class FixPointEnv:
     ) -> np.ndarray:
         """Observations (K, obs_dim) of ``states`` towards ``targets`` (default: the current
         ones); the target velocity (the random walk's, or follow episodes' finite differences)
-        only for the ``target_velocity`` and ``velocities`` observations."""
-        obs = self.cfg.observation
-        vel = None if obs == "paper" else target_vel
+        for every observation but ``paper``."""
         targets = self.targets if targets is None else targets
-        return observe(states, targets, self.d_max, vel, own_velocity=obs == "velocities")
+        return observe_as(self.cfg.observation, states, targets, self.d_max, target_vel)
 
     def obs(self) -> np.ndarray:
         """Normalised observations (K, obs_dim)."""

@@ -12,7 +12,9 @@ is eq (9)'s two numbers; ``target_velocity`` (ours, for moving targets) appends 
 velocity in the fish's body frame, ``K_V v / V_NORM``, estimated by :class:`TargetVelocity` as the
 finite difference of successive targets -- in training and at test time alike, so a policy
 sees the same numbers in both; ``velocities`` appends the fish's own body velocity (u, v) too,
-scaled the same way, so the closing speed is observable as well.
+scaled the same way, so the closing speed is observable as well; ``motion`` appends its yaw rate
+r as well, ``K_V r / R_NORM``: eq (9) alone does not show how fast the fish is turning, and at
+10 Hz a turn it cannot see overshoots (docs/choices.md).
 """
 
 from __future__ import annotations
@@ -24,11 +26,14 @@ from fishmj.features import normalised_state
 from fishmj.geometry import target_error
 from fishmj.params import TABLE1, FishParams
 
-OBSERVATIONS: dict[str, int] = {"paper": 2, "target_velocity": 4, "velocities": 6}  # inputs
+OBSERVATIONS: dict[str, int] = {"paper": 2, "target_velocity": 4, "velocities": 6, "motion": 7}
+# Entries of the fish's own body velocity (u, v, r) each observation appends after the target's.
+OWN_ENTRIES: dict[str, int] = {"paper": 0, "target_velocity": 0, "velocities": 2, "motion": 3}
 PREDICT_TARGETS = ("hold", "velocity")  # where a prediction N_p periods ahead puts the target
 V_NORM = 0.5  # m/s: about the follower's top speed (0.465 m/s at 8 N, analytic)
 K_V = 10.0  # scale-up of the normalised velocity, like eq (9)'s k1
 V_JUMP = 2.0  # m/s: a faster apparent target motion is a target switch, not motion
+R_NORM = 5.0  # rad/s: about the top yaw rate (5.44 rad/s at 6 N m, analytic)
 
 
 def obs_dim(observation: str) -> int:
@@ -59,11 +64,11 @@ def observe(
     targets: np.ndarray,
     d_max: np.ndarray | float,
     target_vel: np.ndarray | None = None,
-    own_velocity: bool = False,
+    own: int = 0,
 ) -> np.ndarray:
     """Eq (9) normalised (d~, phi~) of ``states`` (..., 6) towards ``targets`` (..., 2), then,
     when ``target_vel`` (..., 2) is given, the target's body-frame velocity ``K_V v / V_NORM``
-    (and with ``own_velocity`` the fish's (u, v), scaled alike)."""
+    and the fish's first ``own`` body velocities: (u, v) scaled alike, r by ``R_NORM``."""
     states = np.asarray(states, float)
     d_sg, phi_sg = target_error(states, targets)
     base = normalised_state(d_sg, phi_sg, d_max)
@@ -72,10 +77,23 @@ def observe(
     v = np.asarray(target_vel, float)
     c, s = np.cos(states[..., 2]), np.sin(states[..., 2])
     body = np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
-    parts = [base, K_V * body / V_NORM] + (
-        [K_V * states[..., 3:5] / V_NORM] if own_velocity else []
-    )
+    scale = np.array([V_NORM, V_NORM, R_NORM])[:own]
+    parts = [base, K_V * body / V_NORM, K_V * states[..., 3 : 3 + own] / scale]
     return np.concatenate(parts, axis=-1)
+
+
+def observe_as(
+    observation: str,
+    states: np.ndarray,
+    targets: np.ndarray,
+    d_max: np.ndarray | float,
+    target_vel: np.ndarray,
+) -> np.ndarray:
+    """The named ``observation`` of ``states`` towards ``targets``; ``target_vel`` is used by
+    every observation but ``paper``."""
+    if observation == "paper":
+        return observe(states, targets, d_max)
+    return observe(states, targets, d_max, target_vel, own=OWN_ENTRIES[observation])
 
 
 def to_torques(a: np.ndarray, thrust_half_range: float, moment_limit: float) -> np.ndarray:

@@ -31,7 +31,7 @@ from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint, save_polic
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv
 from fishmj.pddpg.follow_env import FollowEnv
-from fishmj.pddpg.threads import cap_threads
+from fishmj.pddpg.threads import cap_threads, warn_emulated_bf16
 
 LOG_COLUMNS = [
     "slot",
@@ -77,6 +77,7 @@ class Trainer:
         environment steps were taken in this call, or a signal arrives ("interrupted")."""
         cfg = self.cfg
         cap_threads()
+        warn_emulated_bf16(cfg.bf16)
         old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
         bar = tqdm(
             total=cfg.episodes * self.k,
