@@ -7,7 +7,9 @@ A leader spec is a controller name or ``pddpg:PATH`` (a policy file). Each task 
 episodes (seed = start jitter / fix-point draw) on ``--plant``; a leader that does not reach the
 target within the task's time limit counts the limit's steps (and shows in ``successes``). Why
 it exists: the suite's score pays reaching sooner, and this is where the shipped PDDPG leader
-loses to NMPC and LOS (``policies/README.md``).
+loses to NMPC and LOS (``policies/README.md``). ``--ceiling`` (analytic plant only) adds, per
+episode, the fewest steps a minimum-time OCP finds from the fastest leader's own trajectory
+(``fishmj.studies.min_time``): how much faster any controller could be.
 """
 
 from __future__ import annotations
@@ -21,17 +23,27 @@ import numpy as np
 from fishmj import suite
 from fishmj.controllers import controller_from_spec
 from fishmj.errors import InputError
-from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.runner import ControllerPolicy, Episode, run_episode
+from fishmj.studies.min_time import fewest_steps
 
 TASKS = ("cruise_paper", "cruise")
 
 
-def leader_speed(leaders: list[str], seeds: int = 5, plant: str = "mujoco") -> list[dict]:
-    """One row per (task, leader): mean steps to success, per-seed steps, successes, thrust."""
+CEILING = "min-time OCP"  # the leader name of --ceiling's rows
+
+
+def leader_speed(
+    leaders: list[str], seeds: int = 5, plant: str = "mujoco", ceiling: bool = False
+) -> list[dict]:
+    """One row per (task, leader): mean steps to success, per-seed steps, successes, thrust;
+    with ``ceiling`` (analytic plant) a last row per task of the min-time OCP's steps."""
+    if ceiling and plant != "analytic":
+        raise InputError(f"ceiling: the min-time OCP is the analytic model's; plant={plant!r}")
     rows = []
     # built once: every episode resets its controller
     controllers = {spec: controller_from_spec(spec, role="leader") for spec in leaders}
     for task in TASKS:
+        fastest: dict[int, Episode] = {}  # per seed, the successful episode with fewest steps
         for spec, ctrl in controllers.items():
             steps, thrust, successes = [], [], 0
             for seed in range(seeds):
@@ -40,6 +52,10 @@ def leader_speed(leaders: list[str], seeds: int = 5, plant: str = "mujoco") -> l
                 steps.append(len(ep.rewards))
                 thrust.append(float(ep.actions[:, 0, 0].mean()))
                 successes += bool(ep.success)
+                if ep.success and (
+                    seed not in fastest or len(ep.rewards) < len(fastest[seed].rewards)
+                ):
+                    fastest[seed] = ep
             rows.append(
                 {
                     "task": f"fish/{task}",
@@ -51,7 +67,26 @@ def leader_speed(leaders: list[str], seeds: int = 5, plant: str = "mujoco") -> l
                     "mean_thrust_n": float(np.mean(thrust)),
                 }
             )
+        if ceiling:
+            rows.append(_ceiling_row(task, fastest, env.task.success_distance))
     return rows
+
+
+def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float) -> dict:
+    """The min-time OCP's steps per seed, warm-started from that seed's fastest episode."""
+    steps = [
+        fewest_steps(ep.states[:, 0], ep.actions[:, 0], ep.targets[0, 0], radius)
+        for _, ep in sorted(fastest.items())
+    ]
+    return {
+        "task": f"fish/{task}",
+        "leader": CEILING,
+        "plant": "analytic",
+        "mean_steps": float(np.mean(steps)) if steps else float("nan"),
+        "steps": steps,
+        "successes": len(steps),
+        "mean_thrust_n": float("nan"),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -61,13 +96,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--leaders", default="pddpg,nmpc,los", help="comma list of leader specs")
     p.add_argument("--seeds", type=int, default=5)
     p.add_argument("--plant", default="mujoco")
+    p.add_argument(
+        "--ceiling", action="store_true", help="add the min-time OCP's steps (analytic plant)"
+    )
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     if args.seeds < 1:
         print("error: --seeds: expected >= 1", file=sys.stderr)
         return 2
     try:
-        rows = leader_speed(args.leaders.split(","), args.seeds, args.plant)
+        rows = leader_speed(args.leaders.split(","), args.seeds, args.plant, args.ceiling)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
