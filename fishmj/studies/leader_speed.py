@@ -82,11 +82,16 @@ def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float) -> dict:
         "task": f"fish/{task}",
         "leader": CEILING,
         "plant": "analytic",
-        "mean_steps": float(np.mean(steps)) if steps else float("nan"),
+        "mean_steps": float(np.mean(steps)) if steps else None,
         "steps": steps,
         "successes": len(steps),
-        "mean_thrust_n": float("nan"),
+        "mean_thrust_n": None,
     }
+
+
+def _number(value: float | None, digits: int = 2) -> str:
+    """A table cell of 7 characters; a dash where there is no figure."""
+    return f"{'-':>7s}" if value is None else f"{value:7.{digits}f}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -112,8 +117,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'task':18s} {'leader':48s} {'steps':>7s} {'reached':>7s} {'thrust':>7s}")
     for r in rows:
         print(
-            f"{r['task']:18s} {r['leader']:48s} {r['mean_steps']:7.1f} "
-            f"{r['successes']:4d}/{len(r['steps']):<2d} {r['mean_thrust_n']:7.2f}"
+            f"{r['task']:18s} {r['leader']:48s} {_number(r['mean_steps'], 1)} "
+            f"{r['successes']:4d}/{len(r['steps']):<2d} {_number(r['mean_thrust_n'])}"
         )
     if args.json:
         print(json.dumps(rows))
