@@ -6,8 +6,11 @@ networks, default Adam, the critic's weights taking gradients in the actor step 
 loop of soft updates, run once per seed for K seeds; fishmj's learner stacks K seeds into batched
 matmuls with gradients by the explicit chain rule (no autograd), bf16 weight copies refreshed once
 per step, fused Adam and foreach soft updates. fp32 and bf16 (bf16 matmuls, fp32 master weights)
-for K = 1, 6, 30; medians over timed chunks. ``--procs 2`` runs the whole measurement in that
-many processes at once and adds their rates (two cores, one thread each).
+for K = 1, 6, 30; medians over timed chunks. bf16 rows are measured where the CPU runs bf16
+matmuls natively (``--bf16 native``, the default: AVX-512 or AMX); an AVX2-only CPU emulates them
+13-35x slower than fp32, which measures nothing useful (``--bf16 always`` still does).
+``--procs 2`` runs the whole measurement in that many processes at once and adds their rates
+(two cores, one thread each).
 
 The end-to-end rows time the real training loop (``Trainer._step``: act, the plant, the
 N_p-step analytic predictor, the buffer and one update per slot) on ``--plant`` for fix-point
@@ -18,7 +21,7 @@ learner, memory and load on both sides, so what it shows is the cost of everythi
 update). Readable tables, then one JSON line.
 
     python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--ks 1,6,30]
-                                     [--e2e-steps 300]
+                                     [--e2e-steps 300] [--bf16 native|always|never]
 
 What each measure of the stacked update bought (issue 14), as speed-up of the update over the
 autograd + autocast version before it, cumulative, CPU ms per update interleaved in one process,
@@ -149,14 +152,27 @@ def _interleaved(
     return med[0], med[1]
 
 
-def measure(threads: int, updates: int, ks: tuple[int, ...] = (1, 6, 30)) -> list[dict]:
+def dtypes(bf16: str) -> tuple[bool, ...]:
+    """The bf16 flags to measure: fp32 always, bf16 per ``--bf16`` (``native``: where this CPU
+    runs bf16 matmuls natively; emulated ones are tens of times slower and say nothing)."""
+    from fishmj.pddpg.threads import native_bf16
+
+    return (False, True) if bf16 == "always" or (bf16 == "native" and native_bf16()) else (False,)
+
+
+def measure(
+    threads: int,
+    updates: int,
+    ks: tuple[int, ...] = (1, 6, 30),
+    flags: tuple[bool, ...] = (False, True),
+) -> list[dict]:
     torch.set_num_threads(threads)
     g = torch.Generator().manual_seed(0)
     rows = []
     for k in ks:
         n = max(10, updates // k)
         b = _batch(k, g)
-        for bf16 in (False, True):
+        for bf16 in flags:
             books = [Textbook(s, bf16) for s in range(k)]
             slices = [{f: t[i] for f, t in b.items()} for i in range(k)]
 
@@ -184,7 +200,11 @@ def measure(threads: int, updates: int, ks: tuple[int, ...] = (1, 6, 30)) -> lis
 
 
 def measure_end_to_end(
-    threads: int, steps: int, plant: str, ks: tuple[int, ...] = (1, 6)
+    threads: int,
+    steps: int,
+    plant: str,
+    ks: tuple[int, ...] = (1, 6),
+    flags: tuple[bool, ...] = (False, True),
 ) -> list[dict]:
     """Seed-updates/s of the whole training step (see the module docstring) for K = 1 and 6,
     those of them in ``ks`` (each needs its update-only row)."""
@@ -198,7 +218,7 @@ def measure_end_to_end(
     rows = []
     for task in ("fixpoint", "follow"):
         for k in sorted({1, 6} & set(ks)):
-            for bf16 in (False, True):
+            for bf16 in flags:
                 extra = (
                     dict(follower_defaults(), terminate_on_success=False)
                     if task == "follow"
@@ -241,7 +261,7 @@ def measure_end_to_end(
     return rows
 
 
-def _worker(args: tuple[int, int, tuple[int, ...]]) -> list[dict]:
+def _worker(args: tuple[int, int, tuple[int, ...], tuple[bool, ...]]) -> list[dict]:
     return measure(*args)
 
 
@@ -263,12 +283,19 @@ def main() -> None:
         help="timed training steps per end-to-end cell (0: skip those rows)",
     )
     ap.add_argument("--plant", default="mujoco", help="acting plant of the end-to-end rows")
+    ap.add_argument(
+        "--bf16",
+        choices=("native", "always", "never"),
+        default="native",
+        help="bf16 rows: where the CPU runs bf16 natively (AVX-512/AMX), always, or never",
+    )
     a = ap.parse_args()
+    flags = dtypes(a.bf16)
     if a.procs == 1:
-        results = [measure(a.threads, a.updates, a.ks)]
+        results = [measure(a.threads, a.updates, a.ks, flags)]
     else:
         with mp.get_context("spawn").Pool(a.procs) as pool:
-            results = pool.map(_worker, [(a.threads, a.updates, a.ks)] * a.procs)
+            results = pool.map(_worker, [(a.threads, a.updates, a.ks, flags)] * a.procs)
     keys = ("textbook", "fishmj", "textbook_cpu", "fishmj_cpu")
     rows = [
         {**r, **{key: sum(res[i][key] for res in results) for key in keys}}
@@ -287,7 +314,9 @@ def main() -> None:
             f"{r['ratio']:>6.2f}   {r['textbook_cpu']:>12.1f} {r['fishmj_cpu']:>10.1f} "
             f"{r['ratio_cpu']:>6.2f}"
         )
-    e2e = measure_end_to_end(a.threads, a.e2e_steps, a.plant, a.ks) if a.e2e_steps > 0 else []
+    e2e = (
+        measure_end_to_end(a.threads, a.e2e_steps, a.plant, a.ks, flags) if a.e2e_steps > 0 else []
+    )
     if e2e:
         print(
             f"\nend to end on {a.plant} (seed-updates/s per wall second; ratio to the "
@@ -315,6 +344,7 @@ def main() -> None:
         "procs": a.procs,
         "torch": torch.__version__,
         "load_avg_1m": os.getloadavg()[0],
+        "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
     }
     print(
         json.dumps(
