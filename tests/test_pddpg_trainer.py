@@ -73,10 +73,12 @@ def test_stacked_updates_equal_single_updates(bf16):
             single_losses = agent.update({f: t[k : k + 1] for f, t in b.items()})
             for a, s in zip(losses, single_losses):
                 assert torch.allclose(a[k], s[0], rtol=1e-5)
+    # Round-off depends on the CPU's matmul kernels (1.3e-6 on an AVX2 CPU, below 1e-6 with
+    # AVX-512); a wrong update is off by about one Adam step, lr = 1e-3, a hundred times more.
     for k, agent in enumerate(singles):
         for name in ("actor", "critic", "actor_target", "critic_target"):
             for p_k, p_1 in zip(getattr(stacked, name), getattr(agent, name)):
-                assert torch.allclose(p_k[k], p_1[0], atol=1e-6)
+                assert torch.allclose(p_k[k], p_1[0], atol=1e-5)
 
 
 def _autograd_mlp(params: list[torch.Tensor], x: torch.Tensor, bf16: bool) -> torch.Tensor:
