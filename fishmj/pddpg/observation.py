@@ -26,14 +26,16 @@ from fishmj.features import normalised_state
 from fishmj.geometry import target_error
 from fishmj.params import TABLE1, FishParams
 
-OBSERVATIONS: dict[str, int] = {"paper": 2, "target_velocity": 4, "velocities": 6, "motion": 7}
-# Entries of the fish's own body velocity (u, v, r) each observation appends after the target's.
-OWN_ENTRIES: dict[str, int] = {"paper": 0, "target_velocity": 0, "velocities": 2, "motion": 3}
+# Observations beyond eq (9)'s pair: each appends the target's body-frame velocity (2) and the
+# first entries of the fish's own body velocity (u, v, r), this many.
+OWN_ENTRIES: dict[str, int] = {"target_velocity": 0, "velocities": 2, "motion": 3}
+OBSERVATIONS: dict[str, int] = {"paper": 2, **{n: 4 + k for n, k in OWN_ENTRIES.items()}}  # inputs
 PREDICT_TARGETS = ("hold", "velocity")  # where a prediction N_p periods ahead puts the target
 V_NORM = 0.5  # m/s: about the follower's top speed (0.465 m/s at 8 N, analytic)
 K_V = 10.0  # scale-up of the normalised velocity, like eq (9)'s k1
 V_JUMP = 2.0  # m/s: a faster apparent target motion is a target switch, not motion
 R_NORM = 5.0  # rad/s: about the top yaw rate (5.44 rad/s at 6 N m, analytic)
+OWN_SCALE = np.array([V_NORM, V_NORM, R_NORM])  # of (u, v, r) in the observation
 
 
 def obs_dim(observation: str) -> int:
@@ -77,8 +79,7 @@ def observe(
     v = np.asarray(target_vel, float)
     c, s = np.cos(states[..., 2]), np.sin(states[..., 2])
     body = np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
-    scale = np.array([V_NORM, V_NORM, R_NORM])[:own]
-    parts = [base, K_V * body / V_NORM, K_V * states[..., 3 : 3 + own] / scale]
+    parts = [base, K_V * body / V_NORM, K_V * states[..., 3 : 3 + own] / OWN_SCALE[:own]]
     return np.concatenate(parts, axis=-1)
 
 

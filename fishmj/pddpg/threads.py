@@ -6,7 +6,8 @@ instead of ~10 ms with 2 threads while another process held one of 2 cores). So 
 caps its threads at the cores that are free (the process's CPU affinity less the 1-minute load
 average, at least 1) and says so. bf16 matmuls need AVX-512 (bf16) or AMX: on an AVX2-only CPU
 torch emulates them, and a 6 x 256 x 400 x 300 batched matmul took 201 ms in bf16 against 5.8 ms
-in fp32 (an AMD EPYC with AVX2, one thread), so the trainer warns before such a run.
+in fp32 (an AMD EPYC with AVX2, one thread, two training jobs on the cores), so the trainer
+warns before such a run.
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ def cap_threads(requested: int | None = None) -> int:
 
 
 def native_bf16() -> bool:
-    """Whether this CPU runs bf16 matmuls natively (torch's AVX-512 or AMX kernels)."""
+    """Whether this CPU runs bf16 matmuls natively: torch's AVX-512 kernels (with AMX where the
+    CPU has it) or ARM's SVE256 ones; AVX2 and older emulate them."""
     return torch.backends.cpu.get_cpu_capability() in ("AVX512", "SVE256")
 
 
