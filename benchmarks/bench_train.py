@@ -18,7 +18,13 @@ and follow episodes, beside the update-only rate of the same K and dtype in the 
 (``e2e_ratio``), and against the training loop's own learner updating alone on one of its
 buffer's batches, timed in chunks that alternate with whole steps (``same_ratio``: the same
 learner, memory and load on both sides, so what it shows is the cost of everything but the
-update). Readable tables, then one JSON line.
+update). The roofline rows say how far any update could go: the matmul FLOPs of one
+seed-update as torch's FlopCounterMode counts them on a real update (621.9 M for fishmj, the
+least a DDPG update of these networks does; 684.3 M for the textbook loop, whose actor step also
+takes the critic's weight gradients), the rate that achieves, and two roofs measured in the
+same run at the same threads and dtype (one 2048^3 matmul; the update's own K = 6 x 256x400x300
+bmm); ``ceiling`` is the most an update doing fishmj's FLOPs at a roof, with nothing else to do,
+could beat the textbook loop by. Readable tables, then one JSON line.
 
     python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--ks 1,6,30]
                                      [--e2e-steps 300] [--bf16 native|always|never]
@@ -39,10 +45,14 @@ or activation copies laid out for the backward's transposed matmuls (the transpo
 what the faster matmul saves). Not done because they change the numbers: one fused critic+actor
 backward (the actor step must see the stepped critic), a split first-layer weight in place of
 the (K, B, 4) cat (~0.3% of an update; another summation order), bias folded into the matmul.
-Limits: fp32 is matmul-bound (its ten 256x400x300 bmm per slot run at ~140 GFLOP/s, about this
-core's AVX-512 peak, ~26 of the ~37 ms at K = 6), so 2.5x the textbook loop is below its floor;
-bf16 spends ~11 ms in the network passes and ~4.4 ms in Adam, casts and soft updates, which run
-at memory bandwidth (~22 GB/s), against the 8 ms that 5x the textbook loop would need.
+Limits: fp32 is matmul-bound (on the AVX-512 machine its ten 256x400x300 bmm per slot ran at
+~140 GFLOP/s, about that core's peak, ~26 of the ~37 ms at K = 6), so 2.5x the textbook loop is
+below its floor; bf16 spends ~11 ms in the network passes and ~4.4 ms in Adam, casts and soft
+updates, which run at memory bandwidth (~22 GB/s), against the 8 ms that 5x the textbook loop
+would need. On a 2-core AVX2 EPYC (quiet, K = 6) the roofline rows give: 1 thread, fishmj at 0.74
+of the peak and ceilings 1.74 (peak) / 1.62 (layer) against its 1.29x; 2 threads, 0.67 of the
+peak and ceilings 2.76 / 2.51 against its 1.85x: 2.5x there needs every matmul of the update at
+the layer roof and nothing else costing anything.
 """
 
 from __future__ import annotations
@@ -152,6 +162,40 @@ def _interleaved(
     return med[0], med[1]
 
 
+def count_flops(fn) -> float:
+    """Matmul FLOPs of one call of ``fn``, as torch's FlopCounterMode counts them (the call
+    runs, so an update counted is an update done)."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    with FlopCounterMode(display=False) as counter:
+        fn()
+    return float(counter.get_total_flops())
+
+
+def matmul_peak(bf16: bool, shape: tuple[int, int, int, int], reps: int = 7) -> float:
+    """GFLOP/s of one (k, m, n) x (k, n, p) batched matmul ``shape`` = (k, m, n, p) at the
+    current thread count, median of ``reps``: a roof for updates doing their FLOPs in matmuls."""
+    dtype = torch.bfloat16 if bf16 else torch.float32
+    k, m, n, p = shape
+    g = torch.Generator().manual_seed(0)
+    a = torch.randn(k, m, n, generator=g).to(dtype)
+    b = torch.randn(k, n, p, generator=g).to(dtype)
+    per = max(1, int(2e9 // (2 * k * m * n * p)))  # about 2 GFLOP timed per repeat
+    torch.bmm(a, b)
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        for _ in range(per):
+            torch.bmm(a, b)
+        times.append((time.perf_counter() - t0) / per)
+    return 2 * k * m * n * p / statistics.median(times) / 1e9
+
+
+# The roofs: one large square matmul (the CPU's best), and the update's widest layer for K = 6
+# (its ten 256 x 400 x 300 matmuls per seed-update do ~99% of its FLOPs).
+PEAK_SHAPES = {"peak_gflops": (1, 2048, 2048, 2048), "layer_gflops": (6, BATCH, *HIDDEN)}
+
+
 def dtypes(bf16: str) -> tuple[bool, ...]:
     """The bf16 flags to measure: fp32 always, bf16 per ``--bf16`` (``native``: where this CPU
     runs bf16 matmuls natively; emulated ones are tens of times slower and say nothing)."""
@@ -168,6 +212,10 @@ def measure(
 ) -> list[dict]:
     torch.set_num_threads(threads)
     g = torch.Generator().manual_seed(0)
+    peaks = {
+        bf16: {key: matmul_peak(bf16, shape) for key, shape in PEAK_SHAPES.items()}
+        for bf16 in flags
+    }
     rows = []
     for k in ks:
         n = max(10, updates // k)
@@ -194,6 +242,9 @@ def measure(
                     "fishmj": ours[0],
                     "textbook_cpu": base[1],
                     "fishmj_cpu": ours[1],
+                    "textbook_flops": count_flops(textbook_step) / k,
+                    "fishmj_flops": count_flops(lambda mine=mine, b=b: mine.update(b)) / k,
+                    **peaks[bf16],
                 }
             )
     return rows
@@ -296,7 +347,7 @@ def main() -> None:
     else:
         with mp.get_context("spawn").Pool(a.procs) as pool:
             results = pool.map(_worker, [(a.threads, a.updates, a.ks, flags)] * a.procs)
-    keys = ("textbook", "fishmj", "textbook_cpu", "fishmj_cpu")
+    keys = ("textbook", "fishmj", "textbook_cpu", "fishmj_cpu", *PEAK_SHAPES)
     rows = [
         {**r, **{key: sum(res[i][key] for res in results) for key in keys}}
         for i, r in enumerate(results[0])
@@ -313,6 +364,29 @@ def main() -> None:
             f"{r['K']:>3} {r['dtype']:>5} {r['textbook']:>9.1f} {r['fishmj']:>8.1f} "
             f"{r['ratio']:>6.2f}   {r['textbook_cpu']:>12.1f} {r['fishmj_cpu']:>10.1f} "
             f"{r['ratio_cpu']:>6.2f}"
+        )
+    print(
+        "\nroofline (matmul FLOPs per seed-update counted by torch; roofs measured in the same "
+        "run, same dtype and threads: peak, one 2048^3 matmul; layer, the update's own K=6 x "
+        "256x400x300 bmm; ceiling: the most an update doing fishmj's FLOPs at that roof could "
+        "beat the textbook loop by)"
+    )
+    print(
+        f"{'K':>3} {'dtype':>5} {'MFLOP tb/fm':>13} {'GFLOP/s tb/fm':>14} {'peak':>6} "
+        f"{'layer':>6} {'fm/peak':>7} {'ceiling peak/layer':>18}"
+    )
+    for r in rows:
+        r["textbook_gflops"] = r["textbook"] * r["textbook_flops"] / 1e9
+        r["fishmj_gflops"] = r["fishmj"] * r["fishmj_flops"] / 1e9
+        r["fishmj_of_peak"] = r["fishmj_gflops"] / r["peak_gflops"]
+        for roof in PEAK_SHAPES:
+            r[f"ceiling_{roof}"] = r[roof] * 1e9 / r["fishmj_flops"] / r["textbook"]
+        print(
+            f"{r['K']:>3} {r['dtype']:>5} {r['textbook_flops'] / 1e6:>6.1f}/"
+            f"{r['fishmj_flops'] / 1e6:<6.1f} {r['textbook_gflops']:>6.1f}/"
+            f"{r['fishmj_gflops']:<7.1f} {r['peak_gflops']:>6.1f} {r['layer_gflops']:>6.1f} "
+            f"{r['fishmj_of_peak']:>7.2f} {r['ceiling_peak_gflops']:>9.2f}/"
+            f"{r['ceiling_layer_gflops']:<8.2f}"
         )
     e2e = (
         measure_end_to_end(a.threads, a.e2e_steps, a.plant, a.ks, flags) if a.e2e_steps > 0 else []

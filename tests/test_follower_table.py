@@ -51,3 +51,18 @@ def test_command_prints_a_table_and_json(capsys):
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0].startswith("| layout | plant | eq (1) | los |")
     assert json.loads(lines[-1])["cells"][0]["layout"] == "triangle"
+
+
+def test_leader_may_be_a_policy_file_and_is_the_one_that_swims():
+    """``--leader pddpg:PATH`` drives the leader with that file: the shipped leader's file gives
+    the figures of ``pddpg``, the paper-faithful follower's file (another actor) others."""
+    from fishmj.controllers.pddpg import default_policy
+    from fishmj.studies.follower_table import run_cell
+
+    def cell(leader: str) -> dict:
+        return run_cell("square", "analytic", "printed", "los", leader, [0], 21.0)
+
+    shipped = cell("pddpg")
+    assert cell(f"pddpg:{default_policy('leader')}") == shipped
+    other = str(default_policy("follower")).replace("follower_np5", "follower_np5_paper")
+    assert cell(f"pddpg:{other}")["phi_rmse_deg"] != shipped["phi_rmse_deg"]

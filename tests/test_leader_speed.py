@@ -18,6 +18,31 @@ def test_leader_speed_counts_steps_to_the_fix_point(capsys):
     assert leader_main(["--leaders", "pddpg:/no/such.npz", "--seeds", "1"]) == 2
 
 
+def test_first_seed_runs_the_later_episodes_of_the_same_draw():
+    from fishmj.studies.leader_speed import leader_speed
+
+    both = leader_speed(["los"], seeds=2, plant="analytic")
+    later = leader_speed(["los"], seeds=1, plant="analytic", first_seed=1)
+    assert [r["steps"] for r in later] == [r["steps"][1:] for r in both]
+
+
+def test_fastest_is_the_quickest_leader_that_reaches_every_target():
+    from fishmj.studies.leader_speed import fastest
+
+    def row(leader, steps, successes):
+        return {
+            "leader": leader,
+            "steps": steps,
+            "successes": successes,
+            "mean_steps": float(np.mean(steps)),
+        }
+
+    rows = [row("quick", [50, 60], 1), row("steady", [80, 90], 2), row("slow", [90, 99], 2)]
+    rows += [row("quick", [40, 40], 2), row("steady", [70, 70], 2), row("slow", [75, 75], 2)]
+    assert fastest(rows) == "steady"  # quick missed one target; slow is slower summed
+    assert fastest([row("quick", [50], 0)]) is None
+
+
 def test_ceiling_is_a_min_time_ocp_no_slower_than_the_fastest_leader(capsys):
     args = ["--leaders", "los", "--seeds", "1", "--plant", "analytic", "--ceiling", "--json"]
     assert leader_main(args) == 0

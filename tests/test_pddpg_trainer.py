@@ -307,3 +307,15 @@ def test_bf16_on_a_cpu_without_native_bf16_is_warned(capsys, monkeypatch):
     monkeypatch.setattr(torch.backends.cpu, "get_cpu_capability", lambda: "AVX512")
     warn_emulated_bf16(True)
     assert capsys.readouterr().err == ""
+
+
+def test_snapshots_keep_the_actor_at_each_interval(tmp_path):
+    """``snapshot_every`` keeps each slot's actor every N episodes; the last snapshot is the
+    policy the run ends with, and an earlier one differs from it."""
+    Trainer(TrainConfig(seeds=[0, 1], snapshot_every=1, **TINY), tmp_path).run(progress=False)
+    for seed in (0, 1):
+        snaps = sorted((tmp_path / "snapshots").glob(f"policy_s{seed}_np5_ep*.npz"))
+        assert [s.name for s in snaps] == [f"policy_s{seed}_np5_ep{e}.npz" for e in (1, 2, 3)]
+        final = tmp_path / f"policy_s{seed}_np5.npz"
+        assert _same_policy(snaps[-1], final)
+        assert not _same_policy(snaps[1], final)

@@ -107,6 +107,11 @@ class TrainConfig:
     reward: Literal["paper", "time"] = "paper"
     # Bookkeeping.
     checkpoint_every: int = 50  # episodes (per slot)
+    # Every this many episodes (per slot) also keep the actor as it is then, in
+    # OUT/snapshots/policy_s{seed}_np{N_p}_ep{episodes}.npz (0: none), so that the policy to
+    # ship can be chosen on held-out missions (``fishmj.studies.select``) rather than taken
+    # at whatever episode the run stopped.
+    snapshot_every: int = 0
 
     def __post_init__(self) -> None:
         self.hidden = tuple(int(h) for h in self.hidden)  # type: ignore[assignment]
@@ -130,6 +135,7 @@ class TrainConfig:
             and self.exploration_noise >= 0,
             "d_max": self.d_max is None or (math.isfinite(self.d_max) and self.d_max > 0),
             "checkpoint_every": self.checkpoint_every >= 1,
+            "snapshot_every": self.snapshot_every >= 0,
             "spawn_high": self.spawn_low < self.spawn_high <= self.pool_size,
             "target_speed": math.isfinite(self.target_speed) and self.target_speed >= 0,
             "target_turn_prob": 0 <= self.target_turn_prob <= 1,

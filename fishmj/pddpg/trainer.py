@@ -164,8 +164,11 @@ class Trainer:
             fh.write(_csv_line(row))
         self.acc[k] = 0
         self.episodes_done[k] += 1
-        if int(self.episodes_done[k]) == self.cfg.episodes:
+        done = int(self.episodes_done[k])
+        if done == self.cfg.episodes:
             self.export_policy(k, self.out / f"policy_s{seed}_np{n_p}.npz")
+        if self.cfg.snapshot_every and done % self.cfg.snapshot_every == 0:
+            self.export_policy(k, snapshot_path(self.out, seed, n_p, done))
         return True
 
     # ---- files -------------------------------------------------------------------------
@@ -265,6 +268,13 @@ class Trainer:
 
 def _csv_line(row: list) -> str:
     return ",".join(repr(float(v)) if isinstance(v, float) else str(v) for v in row) + "\n"
+
+
+def snapshot_path(out: Path, seed: int, n_p: int, episodes: int) -> Path:
+    """Where slot (seed, N_p)'s actor after ``episodes`` episodes is kept (``snapshot_every``)."""
+    path = out / "snapshots" / f"policy_s{seed}_np{n_p}_ep{episodes}.npz"
+    path.parent.mkdir(exist_ok=True)
+    return path
 
 
 def resume_trainer(out_dir: str | Path) -> Trainer:

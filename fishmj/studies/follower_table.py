@@ -33,6 +33,28 @@ FORMS = ("rigid", "printed")
 CONTROLLERS = ("pddpg", "nmpc", "los")
 
 
+def follower_figures(episodes: list[dict], follower: str, leader: str) -> dict[str, list[float]]:
+    """phi_sg RMSE / MAE (deg) and mean distance (m) over t in [10, 20] s of every follower in
+    the school episodes ``episodes`` (``task_kwargs`` of ``school/square``, each with its
+    ``random`` seed; a ``layout`` in them replaces the square), every follower driven by
+    ``follower`` and the leader by ``leader``."""
+    figures: dict[str, list[float]] = {"phi_rmse_deg": [], "phi_mae_deg": [], "mean_distance_m": []}
+    followers: list[Controller] = []  # built once; every episode resets them
+    lead = controller_from_spec(leader, "leader")
+    for kwargs in episodes:
+        env = suite.load("school", "square", task_kwargs=kwargs)
+        n = env.task.n_controlled
+        while len(followers) < n - 1:
+            followers.append(controller_from_spec(follower, "follower"))
+        ctrls: list[str | Controller] = [lead, *followers[: n - 1]]
+        names = [leader] + [follower] * (n - 1)
+        policy = ControllerPolicy(env.task, ctrls, seed=kwargs["random"], names=names)
+        for f in episode_metrics(env.task, run_episode(env, policy))["followers"]:
+            for key, values in figures.items():
+                values.append(f[key])
+    return figures
+
+
 def run_cell(
     layout: str,
     plant: str,
@@ -43,37 +65,18 @@ def run_cell(
     time_limit: float,
 ) -> dict:
     """Mean follower figures of one cell over ``seeds`` (and the layout's followers)."""
-    rmse, mae, dist = [], [], []
-    followers: list[Controller] = []  # built once; every episode resets them
-    for seed in seeds:
-        env = suite.load(
-            "school",
-            layout,
-            task_kwargs={
-                "plant": plant,
-                "random": seed,
-                "eq1_form": form,
-                "time_limit": time_limit,
-            },
-        )
-        n = env.task.n_controlled
-        followers = followers or [controller_from_spec(follower, "follower") for _ in range(n - 1)]
-        ctrls: list[str | Controller] = [leader, *followers]
-        policy = ControllerPolicy(env.task, ctrls, seed=seed, names=[leader] + [follower] * (n - 1))
-        m = episode_metrics(env.task, run_episode(env, policy))
-        for f in m["followers"]:
-            rmse.append(f["phi_rmse_deg"])
-            mae.append(f["phi_mae_deg"])
-            dist.append(f["mean_distance_m"])
+    episodes = [
+        {"layout": layout, "plant": plant, "random": s, "eq1_form": form, "time_limit": time_limit}
+        for s in seeds
+    ]
+    figures = follower_figures(episodes, follower, leader)
     return {
         "layout": layout,
         "plant": plant,
         "eq1_form": form,
         "follower": follower,
-        "phi_rmse_deg": float(np.mean(rmse)),
-        "phi_mae_deg": float(np.mean(mae)),
-        "mean_distance_m": float(np.mean(dist)),
-        "phi_rmse_deg_per_run": [round(float(v), 2) for v in rmse],
+        **{key: float(np.mean(values)) for key, values in figures.items()},
+        "phi_rmse_deg_per_run": [round(float(v), 2) for v in figures["phi_rmse_deg"]],
     }
 
 

@@ -33,10 +33,15 @@ CEILING = "min-time OCP"  # the leader name of --ceiling's rows
 
 
 def leader_speed(
-    leaders: list[str], seeds: int = 5, plant: str = "mujoco", ceiling: bool = False
+    leaders: list[str],
+    seeds: int = 5,
+    plant: str = "mujoco",
+    ceiling: bool = False,
+    first_seed: int = 0,
 ) -> list[dict]:
     """One row per (task, leader): mean steps to success, per-seed steps, successes, thrust;
-    with ``ceiling`` (analytic plant) a last row per task of the min-time OCP's steps."""
+    with ``ceiling`` (analytic plant) a last row per task of the min-time OCP's steps. Seeds
+    run from ``first_seed`` (another range: held-out episodes to choose a policy on)."""
     if ceiling and plant != "analytic":
         raise InputError(f"ceiling: the min-time OCP is the analytic model's; plant={plant!r}")
     rows = []
@@ -46,7 +51,7 @@ def leader_speed(
         fastest: dict[int, Episode] = {}  # per seed, the successful episode with fewest steps
         for spec, ctrl in controllers.items():
             steps, thrust, successes = [], [], 0
-            for seed in range(seeds):
+            for seed in range(first_seed, first_seed + seeds):
                 env = suite.load("fish", task, task_kwargs={"plant": plant, "random": seed})
                 ep = run_episode(env, ControllerPolicy(env.task, [ctrl], seed=seed, names=[spec]))
                 steps.append(len(ep.rewards))
@@ -89,6 +94,19 @@ def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float) -> dict:
     }
 
 
+def fastest(rows: list[dict]) -> str | None:
+    """The leader with the fewest steps summed over the tasks among those reaching every
+    target (None if none does): the one to ship when the rows are held-out episodes."""
+    leaders = [r["leader"] for r in rows if r["leader"] != CEILING]
+    ok = [
+        spec
+        for spec in dict.fromkeys(leaders)
+        if all(r["successes"] == len(r["steps"]) for r in rows if r["leader"] == spec)
+    ]
+    total = {spec: sum(r["mean_steps"] for r in rows if r["leader"] == spec) for spec in ok}
+    return min(total, key=total.get) if total else None
+
+
 def _number(value: float | None, digits: int = 2) -> str:
     """A table cell of 7 characters; a dash where there is no figure."""
     return f"{'-':>7s}" if value is None else f"{value:7.{digits}f}"
@@ -100,6 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--leaders", default="pddpg,nmpc,los", help="comma list of leader specs")
     p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--first-seed", type=int, default=0, help="seeds run from this one")
     p.add_argument("--plant", default="mujoco")
     p.add_argument(
         "--ceiling", action="store_true", help="add the min-time OCP's steps (analytic plant)"
@@ -110,7 +129,9 @@ def main(argv: list[str] | None = None) -> int:
         print("error: --seeds: expected >= 1", file=sys.stderr)
         return 2
     try:
-        rows = leader_speed(args.leaders.split(","), args.seeds, args.plant, args.ceiling)
+        rows = leader_speed(
+            args.leaders.split(","), args.seeds, args.plant, args.ceiling, args.first_seed
+        )
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -120,6 +141,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['task']:18s} {r['leader']:48s} {_number(r['mean_steps'], 1)} "
             f"{r['successes']:4d}/{len(r['steps']):<2d} {_number(r['mean_thrust_n'])}"
         )
+    print(f"fastest reaching every target: {fastest(rows)}")
     if args.json:
         print(json.dumps(rows))
     return 0

@@ -1,10 +1,12 @@
-"""Random leader missions: the one source of follower-training episodes and ``school/mission``.
+"""Random leader missions: the one source of follower-training episodes and of held-out
+validation missions.
 
 A mission is a leader start pose and waypoints whose legs turn by 60-180 deg (either way), a
 follower offset (d_f, phi_f) drawn from a range that covers the shipped layouts (d_f = 0.5 m,
 phi_f = +-135 deg), an eq (1) form, and a follower start near its eq (1) point. The PDDPG
-trainer's follow episodes (``fishmj/pddpg/follow_env.py``) and the suite task draw from
-:func:`random_mission`, so what a follower trains on is what the suite evaluates.
+trainer's follow episodes (``fishmj/pddpg/follow_env.py``) and the held-out missions that
+``fishmj.studies.select`` chooses a follower policy on draw from :func:`random_mission`, so a
+policy is chosen on the distribution it was trained on, never on the shipped layouts.
 """
 
 from __future__ import annotations
