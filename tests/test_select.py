@@ -42,6 +42,18 @@ def test_validation_missions_are_not_the_test_layouts_and_repeat_per_plant():
     assert not np.array_equal(analytic[0]["layout"].waypoints, analytic[1]["layout"].waypoints)
 
 
+def test_paper_formation_keeps_the_paths_and_sets_the_layouts_offsets():
+    drawn = validation_episodes("analytic", 4, 1000)
+    paper = validation_episodes("analytic", 4, 1000, formation="paper")
+    for d, p in zip(drawn, paper):
+        assert np.array_equal(d["layout"].waypoints, p["layout"].waypoints)
+        assert p["layout"].d_f.tolist() == [0.5]
+        assert np.isclose(abs(np.degrees(p["layout"].phi_f[0])), 135.0)
+    assert {
+        np.sign(p["layout"].phi_f[0]) for p in validation_episodes("analytic", 12, 1000, "paper")
+    } == {-1.0, 1.0}
+
+
 def test_select_command_scores_real_episodes(capsys):
     shipped = str(default_policy("follower"))
     paper = shipped.replace("follower_np5", "follower_np5_paper")
@@ -62,8 +74,13 @@ def test_select_command_scores_real_episodes(capsys):
         (["nope.npz"], "no such policy"),
         (["--missions", "0", "x.npz"], "--missions"),
         (["--max-distance", "nan", "x.npz"], "--max-distance"),
+        (["--formation", "vee", "x.npz"], "--formation"),
     ],
 )
 def test_select_bad_input_exits_2(argv, word, capsys):
-    assert main(argv) == 2
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own refusal of a choice it does not list
+        code = exc.code
+    assert code == 2
     assert word in capsys.readouterr().err

@@ -1,14 +1,16 @@
 """Choose the follower policy to ship on held-out missions, not on the table it is judged by.
 
     python -m fishmj.studies.select POLICY.npz [POLICY.npz ...] [--missions 16] [--seed 1000]
-                                    [--baselines nmpc,los] [--max-distance 0.6] [--json]
+                                    [--formation drawn|paper] [--baselines nmpc,los]
+                                    [--max-distance 0.6] [--json]
 
 DDPG's actor changes from one episode to the next, so the policy a run ends with is one draw
 among its snapshots (``fishmj train --snapshot-every N``). Each candidate, and each baseline
 controller, follows the leader (the shipped PDDPG leader) on ``--missions`` random missions per
 plant (analytic and mujoco), drawn from ``fishmj.suite.missions`` with a generator seeded
 ``--seed``: the follower-training distribution (waypoint legs turning 60-180 deg, d_f and phi_f
-drawn, either eq (1) form), none of them the square, triangle or zigzag of
+drawn, either eq (1) form; ``--formation paper`` keeps the paths and gives every follower the
+shipped layouts' offset instead), none of them the square, triangle or zigzag of
 ``fishmj.studies.follower_table``, so the table stays a test the choice never saw. A candidate
 wins a mission as the table's cells are won: a lower phi_sg RMSE over t in [10, 20] s than
 every baseline on that mission, at a mean distance to the eq (1) point of at most
@@ -27,18 +29,29 @@ import numpy as np
 
 from fishmj.errors import InputError
 from fishmj.studies.follower_table import PLANTS, follower_figures
-from fishmj.suite.missions import random_mission
+from fishmj.suite.missions import MissionRanges, random_mission
 
 TIME_LIMIT_S = 25.0  # the metric window ends at 20 s
+# Where the missions' follower offsets come from: "drawn", the training ranges (d_f in
+# [0.4, 0.8] m, |phi_f| in [90, 180] deg); "paper", the paper's formation that the shipped
+# layouts use (d_f = 0.5 m, |phi_f| = 135 deg, the sign drawn), on random waypoints still.
+FORMATIONS = {
+    "drawn": MissionRanges(),
+    "paper": MissionRanges(d_f=(0.5, 0.5), phi_f_deg=(135.0, 135.0)),
+}
 
 
-def validation_episodes(plant: str, missions: int, seed: int) -> list[dict]:
+def validation_episodes(
+    plant: str, missions: int, seed: int, formation: str = "drawn"
+) -> list[dict]:
     """``school`` task arguments of ``missions`` random missions on ``plant`` (the same missions
-    on every plant: one generator seeded ``seed``)."""
+    on every plant: one generator seeded ``seed``; offsets per ``FORMATIONS[formation]``)."""
+    if formation not in FORMATIONS:
+        raise InputError(f"formation {formation!r}: expected one of {', '.join(FORMATIONS)}")
     rng = np.random.default_rng(seed)
     episodes = []
     for i in range(missions):
-        m = random_mission(rng)
+        m = random_mission(rng, FORMATIONS[formation])
         episodes.append(
             {
                 "layout": m.layout,
@@ -51,13 +64,15 @@ def validation_episodes(plant: str, missions: int, seed: int) -> list[dict]:
     return episodes
 
 
-def figures(spec: str, missions: int, seed: int, leader: str = "pddpg") -> dict:
+def figures(
+    spec: str, missions: int, seed: int, leader: str = "pddpg", formation: str = "drawn"
+) -> dict:
     """Per-mission phi_sg RMSE / MAE and distance of follower ``spec`` on the validation
     missions of both plants (missions in order, analytic first)."""
     out: dict[str, list[float]] = {}
     for plant in PLANTS:
         for key, values in follower_figures(
-            validation_episodes(plant, missions, seed), spec, leader
+            validation_episodes(plant, missions, seed, formation), spec, leader
         ).items():
             out.setdefault(key, []).extend(values)
     return out
@@ -100,6 +115,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("policies", nargs="+", help="candidate follower policy files (.npz)")
     p.add_argument("--missions", type=int, default=16, help="random missions per plant")
     p.add_argument("--seed", type=int, default=1000, help="the missions' generator seed")
+    p.add_argument(
+        "--formation",
+        choices=tuple(FORMATIONS),
+        default="drawn",
+        help="follower offsets: drawn (the training ranges) or paper (d_f 0.5 m, phi_f 135 deg)",
+    )
     p.add_argument("--baselines", default="nmpc,los", help="follower controllers to beat")
     p.add_argument("--max-distance", type=float, default=0.6, help="m, per mission")
     p.add_argument("--leader", default="pddpg")
@@ -114,13 +135,13 @@ def main(argv: list[str] | None = None) -> int:
         if missing:
             raise InputError(f"no such policy file: {', '.join(missing)}")
         names = args.baselines.split(",")
-        base = [figures(b, args.missions, args.seed, args.leader) for b in names]
+        base = [figures(b, args.missions, args.seed, args.leader, args.formation) for b in names]
         baseline_scores = [score(b, r, base, args.max_distance) for b, r in zip(names, base)]
         for b in baseline_scores:
             _report(b, "baseline")
         scores = []
         for f in args.policies:
-            runs = figures(f"pddpg:{f}", args.missions, args.seed, args.leader)
+            runs = figures(f"pddpg:{f}", args.missions, args.seed, args.leader, args.formation)
             scores.append(score(f, runs, base, args.max_distance))
             _report(scores[-1], f"won {scores[-1]['won']:>2}/{scores[-1]['missions']}")
     except InputError as exc:
@@ -140,6 +161,7 @@ def main(argv: list[str] | None = None) -> int:
                 {
                     "missions": args.missions,
                     "seed": args.seed,
+                    "formation": args.formation,
                     "baselines": baseline_scores,
                     "scores": scores,
                     "chosen": best["policy"],
