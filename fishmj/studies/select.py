@@ -28,16 +28,21 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.errors import InputError
+from fishmj.paper import paper
 from fishmj.studies.follower_table import PLANTS, follower_figures
 from fishmj.suite.missions import MissionRanges, random_mission
 
 TIME_LIMIT_S = 25.0  # the metric window ends at 20 s
+_SCHOOL = paper()["scenarios"]["square_school"]
 # Where the missions' follower offsets come from: "drawn", the training ranges (d_f in
-# [0.4, 0.8] m, |phi_f| in [90, 180] deg); "paper", the paper's formation that the shipped
+# [0.4, 0.8] m, |phi_f| in [90, 180] deg); "paper", Sec. 4.2.3's formation that the shipped
 # layouts use (d_f = 0.5 m, |phi_f| = 135 deg, the sign drawn), on random waypoints still.
 FORMATIONS = {
     "drawn": MissionRanges(),
-    "paper": MissionRanges(d_f=(0.5, 0.5), phi_f_deg=(135.0, 135.0)),
+    "paper": MissionRanges(
+        d_f=(_SCHOOL["follower_distance"],) * 2,
+        phi_f_deg=(_SCHOOL["follower_direction_deg"],) * 2,
+    ),
 }
 
 
