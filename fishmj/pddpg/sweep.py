@@ -111,25 +111,42 @@ def run(
     }
 
 
+COLUMNS = ("return", "actor_loss", "critic_loss", "done")
+
+
+def read_log(path: Path, columns: tuple[str, ...] = COLUMNS) -> dict[tuple[int, int], np.ndarray]:
+    """{(N_p, seed): rows (episodes, columns)} of one ``fishmj train`` log.csv."""
+    with Path(path).open() as fh:
+        rows = list(csv.DictReader(fh))
+    missing = [k for k in ("seed", "np", *columns) if rows and k not in rows[0]]
+    if missing:
+        raise InputError(f"{path}: not a fishmj training log (no column {', '.join(missing)})")
+    out: dict[tuple[int, int], list] = {}
+    for r in rows:
+        out.setdefault((int(r["np"]), int(r["seed"])), []).append([float(r[k]) for k in columns])
+    return {key: np.array(v) for key, v in out.items()}
+
+
 def read_logs(jobs: list[Job]) -> dict[int, dict[int, np.ndarray]]:
-    """{N_p: {seed: rows (episodes, [return, actor_loss, critic_loss, done])}} of all jobs."""
+    """{N_p: {seed: rows (episodes, COLUMNS)}} of all jobs."""
     out: dict[int, dict[int, np.ndarray]] = {}
     for j in jobs:
         path = j.out / "log.csv"
-        if not path.is_file():
-            continue
-        with path.open() as fh:
-            rows = list(csv.DictReader(fh))
-        for seed in {int(r["seed"]) for r in rows}:
-            for n_p in {int(r["np"]) for r in rows}:
-                mine = [r for r in rows if int(r["seed"]) == seed and int(r["np"]) == n_p]
-                out.setdefault(n_p, {})[seed] = np.array(
-                    [
-                        [float(r[k]) for k in ("return", "actor_loss", "critic_loss", "done")]
-                        for r in mine
-                    ]
-                )
+        if path.is_file():
+            for (n_p, seed), rows in read_log(path).items():
+                out.setdefault(n_p, {})[seed] = rows
     return out
+
+
+def done_onset(done: np.ndarray, share: float = 0.999) -> dict[str, int | None]:
+    """The first episode with Done, and the first from which Done holds in at least ``share``
+    of every later stretch to the end (None where it never does): where a run converges."""
+    done = np.asarray(done, dtype=float) > 0
+    if not done.any():
+        return {"first": None, "holds_from": None}
+    tail_share = np.cumsum(done[::-1])[::-1] / np.arange(len(done), 0, -1)
+    ok = tail_share >= share
+    return {"first": int(np.argmax(done)), "holds_from": int(np.argmax(ok)) if ok.any() else None}
 
 
 def curves(
@@ -137,7 +154,8 @@ def curves(
 ) -> dict[int, dict]:
     """Per N_p: mean over seeds of each column with its 95% bootstrap band (seeds resampled with
     replacement, ``reps`` times), min and max, after a moving average ``smooth``, over the
-    episodes every seed has; Done summed over seeds; ``stack`` keeps the per-seed curves."""
+    episodes every seed has; Done summed over seeds; ``stack`` keeps the per-seed curves and
+    ``onsets`` each seed's ``done_onset`` over all its episodes (unsmoothed)."""
     result = {}
     rng = np.random.default_rng(0)
     for n_p, by_seed in sorted(logs.items()):
@@ -145,6 +163,7 @@ def curves(
         if n == 0:
             continue
         stack = np.stack([r[:n] for _, r in sorted(by_seed.items())])  # (seeds, episodes, 4)
+        onsets = {seed: done_onset(r[:, 3]) for seed, r in sorted(by_seed.items())}
         if smooth > 1:
             stack = np.apply_along_axis(_moving_average, 1, stack, smooth)
         idx = rng.integers(0, len(stack), size=(reps, len(stack)))
@@ -159,6 +178,7 @@ def curves(
             "max": stack.max(0),
             "done_sum": stack[..., 3].sum(0),
             "stack": stack,
+            "onsets": onsets,
         }
     return result
 
@@ -170,34 +190,42 @@ def _moving_average(x: np.ndarray, window: int) -> np.ndarray:
 
 
 def plot(c: dict[int, dict], out: Path, fig3_np: int) -> list[str]:
-    """fig3.png (reward, actor loss, critic loss, Done of ``fig3_np``) and fig4.png (reward per
-    N_p); mean lines over seeds with their 95% bootstrap bands (Fig. 3 also the min-max range,
-    as the paper shades it)."""
-    import matplotlib
+    """fig3.png (``plot_fig3`` of ``fig3_np``, where it ran) and fig4.png (reward per N_p)."""
+    written = [plot_fig3(c[fig3_np], out, fig3_np)] if fig3_np in c else []
+    return [*written, plot_fig4(c, out)]
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    written = []
-    if fig3_np in c:
-        d = c[fig3_np]
-        fig, axes = plt.subplots(1, 4, figsize=(16, 3.5))
-        for i, (ax, name) in enumerate(zip(axes, ("reward", "actor loss", "critic loss"))):
-            x = np.arange(d["episodes"])
-            ax.plot(x, d["mean"][:, i], label="mean")
-            ax.fill_between(
-                x, d["ci_low"][:, i], d["ci_high"][:, i], alpha=0.35, label="95% bootstrap CI"
-            )
-            ax.fill_between(x, d["min"][:, i], d["max"][:, i], alpha=0.12, label="min-max")
-            ax.set(title=name, xlabel="episode")
-        axes[0].legend(fontsize=7)
-        axes[3].plot(d["done_sum"])
-        axes[3].set(title=f"Done (sum of {d['seeds']} seeds)", xlabel="episode")
-        fig.suptitle(f"PDDPG training, N_p = {fig3_np} (Fig. 3)")
-        fig.tight_layout()
-        fig.savefig(out / "fig3.png", dpi=110)
-        plt.close(fig)
-        written.append(str(out / "fig3.png"))
+def plot_fig3(d: dict, out: Path, n_p: int, marks: dict[str, float] | None = None) -> str:
+    """fig3.png: reward, actor loss, critic loss (mean over seeds, 95% bootstrap band and the
+    min-max range, as the paper shades it) and Done summed over seeds, of one N_p's ``curves``
+    entry; ``marks`` ({label: episode}) are drawn as vertical lines on the Done panel."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.5))
+    x = np.arange(d["episodes"])
+    for i, (ax, name) in enumerate(zip(axes, ("reward", "actor loss", "critic loss"))):
+        ax.plot(x, d["mean"][:, i], label="mean")
+        ax.fill_between(
+            x, d["ci_low"][:, i], d["ci_high"][:, i], alpha=0.35, label="95% bootstrap CI"
+        )
+        ax.fill_between(x, d["min"][:, i], d["max"][:, i], alpha=0.12, label="min-max")
+        ax.set(title=name, xlabel="episode")
+    axes[0].legend(fontsize=7)
+    axes[3].plot(d["done_sum"])
+    for (label, episode), style in zip((marks or {}).items(), ("--", ":", "-.", (0, (1, 3)))):
+        axes[3].axvline(episode, color="k", linestyle=style, linewidth=0.8, label=label)
+    if marks:
+        axes[3].legend(fontsize=7, loc="lower right")
+    axes[3].set(title=f"Done (sum of {d['seeds']} seeds)", xlabel="episode")
+    fig.suptitle(f"PDDPG training, N_p = {n_p} (Fig. 3)")
+    fig.tight_layout()
+    fig.savefig(out / "fig3.png", dpi=110)
+    plt.close(fig)
+    return str(out / "fig3.png")
+
+
+def plot_fig4(c: dict[int, dict], out: Path) -> str:
+    """fig4.png: the reward per N_p, mean and 95% bootstrap band over seeds (Fig. 4a)."""
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     for n_p, d in c.items():
         x = np.arange(d["episodes"])
@@ -212,13 +240,23 @@ def plot(c: dict[int, dict], out: Path, fig3_np: int) -> list[str]:
     fig.tight_layout()
     fig.savefig(out / "fig4.png", dpi=110)
     plt.close(fig)
-    written.append(str(out / "fig4.png"))
-    return written
+    return str(out / "fig4.png")
+
+
+def _pyplot():
+    """matplotlib's pyplot on the file-only Agg backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 def summarise(c: dict[int, dict], tail: int = 50) -> dict:
     """Per N_p: mean return and Done rate over the last ``tail`` episodes (mean over seeds),
-    and the IQM of the seeds' final returns with its stratified-bootstrap 95% CI."""
+    the IQM of the seeds' final returns with its stratified-bootstrap 95% CI, and each seed's
+    Done onset (``done_onset``)."""
     out = {}
     for n_p, d in c.items():
         t = min(tail, d["episodes"])
@@ -228,6 +266,7 @@ def summarise(c: dict[int, dict], tail: int = 50) -> dict:
             "final_return": float(d["mean"][-t:, 0].mean()),
             "final_done_rate": float(d["mean"][-t:, 3].mean()),
             "final_return_iqm": stats.aggregate(_final_returns(d, tail)),
+            "done_onsets": {str(seed): o for seed, o in d["onsets"].items()},
         }
     return out
 
