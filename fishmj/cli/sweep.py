@@ -72,9 +72,12 @@ def run(args) -> int:
         print_json(result)
     else:
         for n_p, s in result["per_np"].items():
+            holds = [o["holds_from"] for o in s["done_onsets"].values()]
+            held = [h for h in holds if h is not None]
+            onset = f"Done holds from episode {sorted(held)} in {len(held)} of {len(holds)} seeds"
             print(
                 f"N_p {n_p}: {s['seeds']} seeds x {s['episodes']} episodes, final return "
-                f"{s['final_return']:.1f}, final Done rate {s['final_done_rate']:.2f}"
+                f"{s['final_return']:.1f}, final Done rate {s['final_done_rate']:.2f}; {onset}"
             )
         print(f"figures: {', '.join(figures)}; wall {ran['wall_s']} s")
     return 0 if all(code == 0 for code in ran["status"].values()) else 1
