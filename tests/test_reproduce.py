@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from fishmj.cli import main
+from fishmj.cli.reproduce import PROTOCOL_DIR
 from fishmj.reproduce.experiments import SQUARE_FOLLOWERS
 
 
@@ -27,3 +28,8 @@ def test_reproduce_quick_analytic(tmp_path, capsys):
     assert all((out / f).stat().st_size > 10_000 for f in figs)
     assert json.loads((out / "metrics.json").read_text())["plants"] == ["analytic"]
     assert Path(out / "fig11_square_controls_analytic_printed.png").is_file()
+    # The shipped paper-protocol logs: one row per seed, every seed holding Done, its Fig. 3.
+    seeds = result["protocol"]["seeds"]
+    assert len(seeds) == len(list(PROTOCOL_DIR.glob("log*.csv"))) >= 1
+    assert all(s["episodes"] == 3000 and s["holds_from"] is not None for s in seeds)
+    assert "## Training with the paper's protocol" in report and "protocol/fig3.png" in figs

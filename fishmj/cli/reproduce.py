@@ -3,7 +3,9 @@
 ``--quick`` uses the shipped policies (``policies/``) and the stored sweep logs
 (``policies/sweep/``) for the training curves; the full mode first re-runs the sweep
 (``fishmj sweep``: 6 seeds x N_p in {0, 3, 5, 8, 10}, the paper's budget unless
-``--episodes`` says otherwise), then evaluates.
+``--episodes`` says otherwise), then evaluates. Both modes also table the shipped logs of the
+paper's training protocol (``policies/paper_protocol/``: each seed's Done onset beside the
+paper's, ``fishmj.studies.protocol``) and draw their Fig. 3 in ``OUT/protocol/``.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from fishmj.validation import check_output_dir, check_seed
 
 _P = paper()["pddpg"]
 SWEEP_DIR = data_path("policies", "sweep")
+PROTOCOL_DIR = data_path("policies", "paper_protocol")
 
 
 def add_parser(sub) -> None:
@@ -68,6 +71,7 @@ def _training_curves(args, out: Path) -> tuple[dict, list[str]]:
 def run(args) -> int:
     from fishmj.reproduce import experiments, figures
     from fishmj.reproduce.report import write_report
+    from fishmj.studies import protocol
 
     plants = args.plants.split(",")
     for p in plants:
@@ -77,6 +81,9 @@ def run(args) -> int:
     out = check_output_dir("--out", args.out)
     t0 = time.perf_counter()
     training, figs = _training_curves(args, out)
+    protocol_logs = sorted(PROTOCOL_DIR.glob("log*.csv"))
+    protocol_run = protocol.protocol(protocol_logs, out / "protocol") if protocol_logs else None
+    figs += protocol_run["figures"] if protocol_run else []
     n_ps = list(_P["np_ablation"])
     by_plant: dict = {}
     steps = [
@@ -108,6 +115,7 @@ def run(args) -> int:
         "plants": plants,
         "n_ps": [n for n in n_ps if str(n) in by_plant[plants[0]]["fix_point"]],
         "training": training,
+        "protocol": protocol_run,
         "by_plant": by_plant,
         "paper": paper()["results"],
         "wall_s": time.perf_counter() - t0,

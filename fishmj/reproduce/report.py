@@ -7,6 +7,7 @@ from pathlib import Path
 
 from fishmj.paper import paper
 from fishmj.reproduce.experiments import SQUARE_FOLLOWERS
+from fishmj.studies import protocol
 
 
 def _fmt(v, digits: int = 2) -> str:
@@ -87,6 +88,13 @@ def write_report(results: dict, figures: list[str], out: Path, notes: list[str])
         lines.append(
             f"| {name} | {_fmt(ref)} | " + " | ".join(_fmt(ours.get(p)) for p in plants) + " |"
         )
+    if results.get("protocol"):
+        lines += [
+            "",
+            "## Training with the paper's protocol (shipped logs, policies/paper_protocol/)",
+            "",
+            protocol.markdown(results["protocol"]),
+        ]
     lines += ["", "## Choices and set-up", ""] + [f"- {n}" for n in notes]
     lines += ["", "## Figures", ""]
     for fig in figures:
