@@ -7,6 +7,9 @@ from fishmj.controllers import make_controller
 from fishmj.errors import InputError
 from fishmj.pddpg.evaluate import circle, fix_point
 from fishmj.reproduce.experiments import PAPER_FOLLOWER
+from fishmj.resources import data_path
+
+PROTOCOL_POLICIES = sorted(data_path("policies", "paper_protocol").glob("leader_np5*.npz"))
 
 # role -> (held d_max, observation) of the shipped default policy (policies/README.md)
 DEFAULTS = {"leader": (None, "paper"), "follower": (2.0, "target_velocity")}
@@ -35,6 +38,16 @@ def test_paper_faithful_follower_is_shipped_with_the_papers_state():
         seed=7,
     )
     assert res["success_rate"] == 1.0
+
+
+@pytest.mark.parametrize("path", PROTOCOL_POLICIES, ids=lambda p: p.stem)
+def test_paper_protocol_policies_load_and_reach_fix_points(path):
+    """Every seed's policy of the paper's protocol (policies/paper_protocol/) loads as arrays
+    only, with the paper's state and N_p = 5, and reaches fix-points on the MuJoCo plant."""
+    ctrl = make_controller("pddpg", role="leader", policy=path)
+    assert (ctrl.n_p, ctrl.observation, ctrl.fixed_d_max) == (5, "paper", None)
+    make = lambda: make_controller("pddpg", role="leader", policy=path)  # noqa: E731
+    assert fix_point(make, plant="mujoco", n=5, seed=7)["success_rate"] == 1.0
 
 
 def test_shipped_leader_follows_the_circle():
