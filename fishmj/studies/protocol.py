@@ -45,8 +45,8 @@ def seed_rows(logs: list[Path]) -> tuple[int, dict[int, np.ndarray]]:
 
 
 def protocol(logs: list[Path], out: Path | None = None, smooth: int = 10) -> dict:
-    """Per-seed Done onsets and last-episode figures of ``logs``, their means, and (with
-    ``out``) fig3.png over all seeds with the median onset and the paper's first convergence
+    """Per-seed Done onsets and last-episode figures of ``logs``, the seeds' median onset, and
+    (with ``out``) fig3.png over all seeds with that median and the paper's first convergence
     marked on the Done panel."""
     n_p, by_seed = seed_rows(logs)
     ref = paper()["results"]
@@ -78,15 +78,10 @@ def protocol(logs: list[Path], out: Path | None = None, smooth: int = 10) -> dic
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         c = sweep.curves({n_p: {s: r[:, :4] for s, r in by_seed.items()}}, smooth)[n_p]
-        marks = {
-            f"paper: first convergence ({result['paper_first_convergence']})": (
-                result["paper_first_convergence"]
-            )
-        }
-        if holds:
-            marks[f"median holds from ({result['median_holds_from']:.0f})"] = result[
-                "median_holds_from"
-            ]
+        first, median = result["paper_first_convergence"], result["median_holds_from"]
+        marks = {f"paper: first convergence ({first})": first}
+        if median is not None:
+            marks[f"median holds from ({median:.0f})"] = median
         result["figures"].append(sweep.plot_fig3(c, out, n_p, marks))
     return result
 
@@ -99,7 +94,7 @@ def markdown(result: dict) -> str:
 
     lines = [
         f"| seed | episodes | Done first | Done holds from | Done share | last {TAIL}: steps "
-        "| last {TAIL}: return | last {TAIL}: Done |".replace("{TAIL}", str(TAIL)),
+        f"| last {TAIL}: return | last {TAIL}: Done |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for s in result["seeds"]:
@@ -128,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--json", action="store_true", help="last stdout line: the result as JSON")
     args = p.parse_args(argv)
     if args.smooth < 1:
-        print(f"--smooth {args.smooth}: expected >= 1", file=sys.stderr)
+        print(f"error: --smooth {args.smooth}: expected >= 1", file=sys.stderr)
         return 2
     try:
         result = protocol(args.logs, args.out, args.smooth)
