@@ -114,6 +114,8 @@ class Knobs:
     actuators (s, 0 = none; MuJoCo filterexact dynamics). tail_hz, tail_amp: flapping caudal
     fin (hinged 0.3 kg tail servoed to tail_amp sin(2 pi tail_hz t) rad; 0 Hz = welded): its
     reaction and drag give a small force ripple. walls: make the pool walls solid.
+    fish_contacts: the fish collide with each other (False: they pass through one another,
+    a solid wall still stops them), to measure what a school's contacts cost or give.
     """
 
     mass_scale: float = 1.0
@@ -124,8 +126,12 @@ class Knobs:
     tail_hz: float = 0.0
     tail_amp: float = 0.35
     walls: bool = False
+    fish_contacts: bool = True
 
     def __post_init__(self) -> None:
+        for name in ("walls", "fish_contacts"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"{name}={getattr(self, name)!r}: expected True or False")
         for name, lo, strict in (
             ("mass_scale", 0.0, True),
             ("damping_scale", 0.0, True),
@@ -144,8 +150,6 @@ class Knobs:
                 f"current={self.current!r}: expected two finite numbers (vx, vy) in m/s"
             )
         object.__setattr__(self, "current", current)
-        if not isinstance(self.walls, bool):
-            raise InputError(f"walls={self.walls!r}: expected True or False")
 
     @classmethod
     def from_kwargs(cls, **kw) -> Knobs:
@@ -250,6 +254,8 @@ def build_spec(
         frame = spec.worldbody.add_frame()
         spec.attach(_fish_spec(i, variant, params, cal, k), prefix=f"fish{i}_", frame=frame)
         spec.body(f"fish{i}_fish").name = f"fish{i}"
+        if not k.fish_contacts:  # contype 2 meets no fish's conaffinity 1, a wall's contype 1 does
+            spec.geom(f"fish{i}_collision").contype = 2
     spec.camera("fish0_track").name = "track"
     for j in range(int(n_markers)):
         marker = spec.worldbody.add_body(name=f"marker{j}", mocap=True, pos=[4.0, 4.0, DEPTH])

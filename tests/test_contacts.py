@@ -82,3 +82,23 @@ def test_collision_with_thrust_off_conserves_added_mass_momentum(exact, init):
     p = momentum(states)
     p0 = momentum(np.asarray(init, dtype=float)[None])[0]
     assert np.abs(p - p0).max() / np.hypot(*p0) < 0.02
+
+
+@pytest.mark.parametrize("exact", PLANTS)
+def test_without_fish_contacts_fish_pass_through_each_other_but_not_a_solid_wall(exact):
+    """fish_contacts=False: head-on at full thrust, each fish swims as if alone; with solid
+    walls a fish still stops at the east wall."""
+    init = np.array([[3.0, 4.0, 0.0, 0.3, 0.0, 0.0], [5.0, 4.0, np.pi, 0.3, 0.0, 0.0]])
+    push = np.tile([8.0, 0.0], (2, 1))
+    ghosts = MujocoPlant(2, exact=exact, fish_contacts=False, walls=True)
+    alone = MujocoPlant(1, exact=exact, walls=True)
+    ghosts.reset(init)
+    alone.reset(init[:1])
+    for _ in range(40):  # 4 s: they meet at ~1.5 s
+        pair = ghosts.step(push)
+        assert ghosts.data.ncon == 0
+        np.testing.assert_allclose(pair[0], alone.step(push[:1])[0], atol=1e-9)
+    wall = MujocoPlant(1, exact=exact, fish_contacts=False, walls=True)
+    wall.reset(np.array([[7.0, 4.0, 0.0, 0.3, 0.0, 0.0]]))
+    x = [wall.step(push[:1])[0, 0] for _ in range(50)]
+    assert wall.data.ncon > 0 and max(x) < 8.0  # the nose-to-centre half length is 0.30 m

@@ -2,6 +2,8 @@
 
 import json
 
+import numpy as np
+
 from fishmj.studies.follower_table import follower_table, main
 
 
@@ -66,3 +68,30 @@ def test_leader_may_be_a_policy_file_and_is_the_one_that_swims():
     assert cell(f"pddpg:{default_policy('leader')}") == shipped
     other = str(default_policy("follower")).replace("follower_np5", "follower_np5_paper")
     assert cell(f"pddpg:{other}")["phi_rmse_deg"] != shipped["phi_rmse_deg"]
+
+
+def test_plant_arg_reaches_the_mujoco_cells_only(capsys):
+    """``fish_contacts=off`` changes a MuJoCo cell whose LOS follower bumps the leader at the
+    first turn, leaves analytic cells alone, and a knob the plants lack is an error."""
+    from fishmj.studies.follower_table import run_cell
+
+    def cell(plant: str, knobs: dict | None) -> dict:
+        return run_cell("square", plant, "printed", "los", "pddpg", [0], 21.0, knobs)
+
+    off = {"fish_contacts": False}
+    ghosts, bumped = cell("mujoco", off)["mean_distance_m"], cell("mujoco", None)["mean_distance_m"]
+    assert np.isfinite(ghosts) and np.isfinite(bumped) and ghosts != bumped
+    assert cell("analytic", off) == cell("analytic", None)
+    assert main(["--plant-arg", "contacts=off", "--seeds", "1"]) == 2
+    assert "fish_contacts" in capsys.readouterr().err
+
+
+def test_n_followers_keeps_the_layouts_first_followers():
+    """``n_followers=1``: only the square's first follower (the paper's, phi_f 135 deg) swims
+    and is scored; the same follower's figures as in the two-follower school on the analytic
+    plant only if the jitter draws match, so only the count is checked."""
+    from fishmj.studies.follower_table import run_cell
+
+    one = run_cell("square", "analytic", "printed", "los", "pddpg", [0, 1], 21.0, None, 1)
+    assert len(one["phi_rmse_deg_per_run"]) == 2  # two seeds x one follower
+    assert np.isfinite(one["phi_rmse_deg"])

@@ -91,6 +91,7 @@ def test_delay_lag_noise_and_current():
         ({"tail_hz": "fast"}, "tail_hz"),
         ({"tail_amp": 2.0}, "tail_amp"),
         ({"walls": "yes"}, "walls"),
+        ({"fish_contacts": 0}, "fish_contacts"),
         ({"delay_steps": 1.5}, "delay_steps"),
         ({"noise_std": (0.1, 0.2)}, "noise_std"),
         ({"bogus": 1}, "bogus"),

@@ -27,15 +27,21 @@ POOL = (0.0, 8.0)  # m, inner faces of the pool walls (models/scene.xml)
 
 class PushInertia:
     """Per-step correction of constraint-force responses to the inertias of ``params``.
-    walls: the pool walls are solid (fish near them need the correction too)."""
+    walls: the pool walls are solid (fish near them need the correction too). fish: the fish
+    collide with each other (the ``fish_contacts`` knob; False: only walls can push them)."""
 
     def __init__(
-        self, model: mujoco.MjModel, index: FishIndex, params: FishParams, walls: bool = False
+        self,
+        model: mujoco.MjModel,
+        index: FishIndex,
+        params: FishParams,
+        walls: bool = False,
+        fish: bool = True,
     ):
         self.dofs = index.qvel  # (n, 3) x, y, yaw
         self.xy, self.yaw = index.qpos[:, :2], index.qpos[:, 2]
         self.inv_inertia = 1.0 / np.array([params.m11, params.m22, params.m33])
-        self.walls = walls
+        self.walls, self.fish = walls, fish
         collides = (model.geom_contype | model.geom_conaffinity) > 0
         fish_bodies = model.jnt_bodyid[model.dof_jntid[index.qvel[:, 0]]]
         self.radius = max(
@@ -50,7 +56,7 @@ class PushInertia:
         reach = self.radius + REACH
         if self.walls and ((xy < POOL[0] + reach) | (xy > POOL[1] - reach)).any():
             return True
-        if len(xy) < 2:
+        if len(xy) < 2 or not self.fish:
             return False
         gap = xy[:, None, :] - xy[None, :, :]
         d2 = np.einsum("ijk,ijk->ij", gap, gap)

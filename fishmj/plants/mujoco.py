@@ -43,7 +43,7 @@ class MujocoPlant(Plant):
     0). wake: the neighbours' wake (``"on"``, ``"off"`` (default) or a
     :class:`fishmj.wake.WakeModel`). Other keywords are model knobs
     (:class:`fishmj.mjcf.Knobs`: mass_scale, damping_scale, drag_scale, current, tau_s,
-    tail_hz, tail_amp, walls).
+    tail_hz, tail_amp, walls, fish_contacts).
     """
 
     def __init__(
@@ -90,7 +90,13 @@ class MujocoPlant(Plant):
         self._pushes = (
             None
             if not built
-            else PushInertia(model, self.index, params, walls=knobs.get("walls", Knobs.walls))
+            else PushInertia(
+                model,
+                self.index,
+                params,
+                walls=knobs.get("walls", Knobs.walls),
+                fish=knobs.get("fish_contacts", Knobs.fish_contacts),
+            )
         )
         self.substeps = max(1, round(self.dt / model.opt.timestep))
         model.opt.timestep = self.dt / self.substeps

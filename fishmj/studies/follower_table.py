@@ -2,14 +2,15 @@
 and eq-(1) form, with the same leader, scored by the paper's phi_sg RMSE / MAE over t in
 [10 s, 20 s] and the mean follower-target distance over that window.
 
-    python -m fishmj.studies.follower_table [--quick] [--seeds N] [--json]
+    python -m fishmj.studies.follower_table [--seeds N] [--plant-arg KEY=VALUE] [--json]
 
 Each cell (layout, plant, eq1_form, follower controller) runs ``seeds`` episodes (start jitter
 drawn from the seed) with every follower of the layout driven by that controller and the leader
 by ``--leader`` (default ``pddpg``, the shipped leader). A follower spec is a controller name or
 ``pddpg:PATH`` (a policy file). Figures are means over seeds and over the layout's followers;
 ``wins`` says, per (layout, plant, form), whether the first controller has the lowest RMSE with
-mean distance <= ``--max-distance``.
+mean distance <= ``--max-distance``. ``--plant-arg`` sets a model knob of the MuJoCo plants
+(:class:`fishmj.mjcf.Knobs`, e.g. ``fish_contacts=off``); the analytic plant has none.
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from fishmj import suite
 from fishmj.controllers import Controller, controller_from_spec
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics
+from fishmj.mjcf import Knobs
 from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.validation import parse_key_values
 
 LAYOUTS = ("square", "triangle", "zigzag")
 PLANTS = ("analytic", "mujoco")
@@ -63,10 +66,22 @@ def run_cell(
     leader: str,
     seeds: list[int],
     time_limit: float,
+    knobs: dict | None = None,
+    n_followers: int | None = None,
 ) -> dict:
-    """Mean follower figures of one cell over ``seeds`` (and the layout's followers)."""
+    """Mean follower figures of one cell over ``seeds`` (and the layout's followers, or its
+    first ``n_followers``); ``knobs`` (model knobs) apply where ``plant`` is a MuJoCo plant."""
+    plant_kwargs = (knobs or None) if plant.startswith("mujoco") else None
     episodes = [
-        {"layout": layout, "plant": plant, "random": s, "eq1_form": form, "time_limit": time_limit}
+        {
+            "layout": layout,
+            "plant": plant,
+            "random": s,
+            "eq1_form": form,
+            "time_limit": time_limit,
+            "plant_kwargs": plant_kwargs,
+            "n_followers": n_followers,
+        }
         for s in seeds
     ]
     figures = follower_figures(episodes, follower, leader)
@@ -90,8 +105,12 @@ def follower_table(
     time_limit: float = 25.0,
     max_distance: float = 0.6,
     progress: bool = True,
+    knobs: dict | None = None,
+    n_followers: int | None = None,
 ) -> dict:
-    """Every cell, and per (layout, plant, form) whether ``followers[0]`` wins."""
+    """Every cell, and per (layout, plant, form) whether ``followers[0]`` wins; ``knobs``
+    are model knobs of the MuJoCo plants; ``n_followers``: each layout's first N followers
+    (None: all)."""
     cells = []
     for layout in layouts:
         for plant in plants:
@@ -99,7 +118,17 @@ def follower_table(
                 for f in followers:
                     t0 = time.perf_counter()
                     cells.append(
-                        run_cell(layout, plant, form, f, leader, list(range(seeds)), time_limit)
+                        run_cell(
+                            layout,
+                            plant,
+                            form,
+                            f,
+                            leader,
+                            list(range(seeds)),
+                            time_limit,
+                            knobs,
+                            n_followers,
+                        )
                     )
                     if progress:
                         c = cells[-1]
@@ -134,6 +163,8 @@ def follower_table(
     return {
         "leader": leader,
         "seeds": seeds,
+        "knobs": dict(knobs or {}),
+        "n_followers": n_followers,
         "time_limit_s": time_limit,
         "max_distance_m": max_distance,
         "cells": cells,
@@ -187,11 +218,26 @@ def main(argv: list[str] | None = None) -> int:
         default=25.0,
         help="s per episode (the metric window ends at 20 s)",
     )
+    p.add_argument(
+        "--plant-arg",
+        action="append",
+        default=None,
+        metavar="KEY=VALUE",
+        help="a model knob of the MuJoCo plants (repeatable), e.g. fish_contacts=off",
+    )
+    p.add_argument(
+        "--n-followers",
+        type=int,
+        default=None,
+        help="each layout's first N followers (default: all); square's first is the paper's "
+        "(d_f 0.5 m, phi_f 135 deg)",
+    )
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     if args.seeds < 1:
         raise SystemExit("--seeds: expected >= 1")
     try:
+        knobs = parse_key_values("--plant-arg", args.plant_arg or [], Knobs.__dataclass_fields__)
         out = follower_table(
             args.followers.split(","),
             args.leader,
@@ -200,6 +246,8 @@ def main(argv: list[str] | None = None) -> int:
             args.plants.split(","),
             args.forms.split(","),
             args.time_limit,
+            knobs=knobs,
+            n_followers=args.n_followers,
         )
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -208,7 +256,10 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"cells won by {args.followers.split(',')[0]}: {out['cells_won']}/{out['cells_total']} "
         f"(lowest phi_sg RMSE and mean distance <= {out['max_distance_m']} m; "
-        f"{args.seeds} seeds, leader {args.leader})"
+        f"{args.seeds} seeds, leader {args.leader}"
+        + (f", first {args.n_followers} follower(s)" if args.n_followers is not None else "")
+        + "".join(f", {k}={v}" for k, v in knobs.items())
+        + ")"
     )
     if args.json:
         print(json.dumps(out))
