@@ -9,6 +9,7 @@ import torch
 
 from fishmj.controllers import make_controller
 from fishmj.dynamics import rk4_step
+from fishmj.errors import InputError
 from fishmj.geometry import follower_targets, wrap_angle
 from fishmj.pddpg.config import TrainConfig, follower_defaults
 from fishmj.pddpg.follow_env import FollowEnv
@@ -124,3 +125,39 @@ def test_predicted_transitions_place_a_moving_target_by_the_rule(rule):
     assert (rule == "hold") == np.allclose(
         tr["next_obs"][0], observe(pred, env.targets[0], env.d_max[0], env.target_vel[0])
     )
+
+
+def test_leader_in_plant_swims_in_the_followers_plant_and_is_the_eq1_source():
+    """``leader_in_plant``: each slot's plant holds two fish, the leader first; the follower's
+    target after every step is eq (1) at the plant's leader, who swims its mission under the
+    drawn thrust scale, and the follower's observed state is the plant's second fish."""
+    cfg = TrainConfig(**dict(FOLLOW, plant="mujoco", leader_in_plant=True))
+    env = FollowEnv(cfg, [torch.Generator().manual_seed(4)])
+    plant, m = env.plants[0], env.missions[0]
+    assert plant.n_fish == 2
+    np.testing.assert_allclose(plant.state[0], [*m.layout.leader_start, 0, 0, 0])
+    for step in range(80):
+        eq1 = follower_targets(plant.state[0], m.layout.d_f, m.layout.phi_f, m.eq1_form)[0]
+        assert np.allclose(env.targets[0], eq1, atol=1e-9), step
+        np.testing.assert_array_equal(env.states()[0], plant.state[1])
+        env.step(np.zeros((1, 2)))
+    assert env.trackers[0].index >= 1 or np.hypot(*plant.state[0, 3:5]) > 0.1  # it swam
+
+
+def test_leader_in_plant_needs_follow_episodes():
+    with pytest.raises(InputError, match="leader_in_plant"):
+        TrainConfig(leader_in_plant=True)
+
+
+def test_leader_in_plant_resume_continues_identically(tmp_path):
+    """The two-fish mujoco plant resumes from the checkpoint's leader and follower states."""
+    torch.set_num_threads(1)
+    cfg = TrainConfig(seeds=[0], **dict(TINY, plant="mujoco", leader_in_plant=True))
+    Trainer(cfg, tmp_path / "full").run(progress=False)
+    part = Trainer(cfg, tmp_path / "cut")
+    assert part.run(max_steps=57, progress=False) == "interrupted"
+    del part
+    assert Trainer(cfg, tmp_path / "cut", resume=True).run(progress=False) == "finished"
+    full = np.loadtxt(tmp_path / "full" / "log.csv", delimiter=",", skiprows=1)
+    cut = np.loadtxt(tmp_path / "cut" / "log.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(full, cut)

@@ -84,6 +84,9 @@ class TrainConfig:
     task: Literal["fixpoint", "follow"] = "fixpoint"
     follow_leader: str = "pddpg"  # the leader's controller in follow episodes (pddpg or los)
     leader_thrust_scale: tuple[float, float] = (0.8, 1.0)  # follow leader's thrust factor range
+    # Follow episodes: the leader swims in the follower's plant (two fish; on mujoco they
+    # collide, as in the school tasks) instead of on the analytic model beside it (ours).
+    leader_in_plant: bool = False
     # Eq (10)'s r1 = -|d~| rewards sitting on the target (0, the paper); a positive value (m)
     # rewards keeping that distance, r1 = -k1 |d_sg - keep_distance| / d_max (a follower that
     # trails its moving eq (1) point a little points at it steadily; see docs/choices.md).
@@ -143,6 +146,7 @@ class TrainConfig:
             "follow_leader": self.follow_leader in ("pddpg", "los"),
             "leader_thrust_scale": len(self.leader_thrust_scale) == 2
             and 0 < self.leader_thrust_scale[0] <= self.leader_thrust_scale[1] <= 1,
+            "leader_in_plant": not self.leader_in_plant or self.task == "follow",
             "keep_distance": math.isfinite(self.keep_distance) and self.keep_distance >= 0,
             "observation": self.observation in OBSERVATIONS,
             "predict_target": self.predict_target in PREDICT_TARGETS,

@@ -68,7 +68,7 @@ class FixPointEnv:
         self.gens = generators
         self.nps = [n for _, n in cfg.slots]
         self.k = len(self.nps)
-        self.plants = [make_plant(cfg.plant, n_fish=1) for _ in range(self.k)]
+        self.plants = [make_plant(cfg.plant, n_fish=self.n_fish) for _ in range(self.k)]
         self.targets = np.zeros((self.k, 2))
         self.target_vel = np.zeros((self.k, 2))
         self.d_max = np.ones(self.k)
@@ -76,6 +76,8 @@ class FixPointEnv:
         self.yaw_threshold = math.radians(cfg.yaw_rate_threshold_deg_s)
         for k in range(self.k):
             self.reset_slot(k)
+
+    n_fish = 1  # fish in each slot's plant; the agent is the last
 
     def reset_slot(self, k: int) -> None:
         """Start a new episode in slot k (see :func:`draw_episode`)."""
@@ -90,8 +92,16 @@ class FixPointEnv:
         self.t[k] = 0
 
     def states(self) -> np.ndarray:
-        """Observed full states (K, 6)."""
-        return np.concatenate([p.observe() for p in self.plants])
+        """Observed full states of the agents (K, 6)."""
+        return np.concatenate([p.observe()[-1:] for p in self.plants])
+
+    def _plant_actions(self, k: int, tau: np.ndarray) -> np.ndarray:
+        """Slot k's plant actions (n_fish, 2) with the agent acting ``tau`` (2,)."""
+        return tau[None]
+
+    def _reset_plant(self, k: int, agent: np.ndarray) -> None:
+        """Place slot k's agent at state ``agent`` (6,) (and any other fish where they are)."""
+        self.plants[k].reset(agent)
 
     def _observe(
         self, states: np.ndarray, target_vel: np.ndarray, targets: np.ndarray | None = None
@@ -114,8 +124,8 @@ class FixPointEnv:
         d_t = target_error(s_t, self.targets)[0] if c.reward == "time" else None
         obs = self._observe(s_t, self.target_vel)
         torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
-        for plant, tau in zip(self.plants, torques):
-            plant.step(tau[None])
+        for k, (plant, tau) in enumerate(zip(self.plants, torques)):
+            plant.step(self._plant_actions(k, tau))
         s_next = self.states()
         self.t += 1
         self._advance_targets()
@@ -197,7 +207,7 @@ class FixPointEnv:
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         return {
-            "env.states": torch.from_numpy(np.concatenate([p.state for p in self.plants])),
+            "env.states": torch.from_numpy(np.concatenate([p.state[-1:] for p in self.plants])),
             "env.targets": torch.from_numpy(self.targets.copy()),
             "env.target_vel": torch.from_numpy(self.target_vel.copy()),
             "env.d_max": torch.from_numpy(self.d_max.copy()),
@@ -205,8 +215,8 @@ class FixPointEnv:
         }
 
     def load_state_dict(self, sd: dict[str, torch.Tensor]) -> None:
-        for p, s in zip(self.plants, sd["env.states"].numpy()):
-            p.reset(s)
+        for k, s in enumerate(sd["env.states"].numpy()):
+            self._reset_plant(k, s)
         self.targets = sd["env.targets"].numpy().copy()
         vel = sd.get("env.target_vel")  # absent in checkpoints of static-target runs
         self.target_vel = np.zeros((self.k, 2)) if vel is None else vel.numpy().copy()

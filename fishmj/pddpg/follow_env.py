@@ -9,6 +9,11 @@ factor; after every plant step of the follower the leader steps too and the foll
 becomes eq (1) at the leader's new pose. There is no end at success (station keeping to the
 step limit; use ``terminate_on_success=False``); leaving the pool truncates as in fix-point
 episodes. Everything else -- the predictive buffer, rewards, d_max -- is :class:`FixPointEnv`'s.
+
+With ``cfg.leader_in_plant`` the leader swims in the follower's plant instead (a two-fish plant,
+the leader first): it has the plant's dynamics and, on ``mujoco``, the two fish collide, as they
+do in the school tasks; the leader acts on its observed state before each plant step. The
+follower's observation is unchanged (it does not see the leader).
 """
 
 from __future__ import annotations
@@ -39,13 +44,14 @@ class FollowEnv(FixPointEnv):
         self.trackers: list[WaypointTracker | None] = [None] * k
         self.leader_ctrls = [make_controller(cfg.follow_leader, role="leader") for _ in range(k)]
         self.velocity = [TargetVelocity() for _ in range(k)]
+        self.n_fish = 2 if cfg.leader_in_plant else 1
         super().__init__(cfg, generators)
 
     def reset_slot(self, k: int) -> None:
         self.mission_seeds[k] = int(torch.randint(2**62, (1,), generator=self.gens[k]).item())
         m = self._draw(k)
         self.leaders[k] = np.array([*m.layout.leader_start, 0.0, 0.0, 0.0])
-        self.plants[k].reset(m.follower_start)
+        self._reset_plant(k, m.follower_start)
         self.targets[k] = self._eq1(k)
         self.velocity[k].reset()
         self.target_vel[k] = self.velocity[k].update(self.targets[k])
@@ -62,18 +68,35 @@ class FollowEnv(FixPointEnv):
         self.leader_ctrls[k].reset()
         return m
 
+    def _reset_plant(self, k: int, agent: np.ndarray) -> None:
+        """The follower at ``agent``; with the leader in the plant, the leader where it is."""
+        self.plants[k].reset(np.stack([self.leaders[k], agent]) if self.n_fish == 2 else agent)
+
+    def _leader_torques(self, k: int, leader: np.ndarray) -> np.ndarray:
+        """Slot k's leader action on its state ``leader``, thrust scaled by the drawn factor."""
+        tau = self.leader_ctrls[k].act(leader, self.trackers[k].target)
+        return tau * np.array([self.leader_scale[k], 1.0])
+
+    def _plant_actions(self, k: int, tau: np.ndarray) -> np.ndarray:
+        if self.n_fish == 1:
+            return tau[None]
+        return np.stack([self._leader_torques(k, self.plants[k].observe()[0]), tau])
+
     def _eq1(self, k: int) -> np.ndarray:
         m = self.missions[k]
         return follower_targets(self.leaders[k], m.layout.d_f, m.layout.phi_f, m.eq1_form)[0]
 
     def _advance_targets(self) -> None:
-        """One control period of every leader, then the followers' eq (1) points and their
-        finite-difference velocities (what ``TargetVelocity`` estimates at test time)."""
+        """One control period of every leader (the analytic model's, or read from the plant that
+        stepped it), then the followers' eq (1) points and their finite-difference velocities
+        (what ``TargetVelocity`` estimates at test time)."""
         for k in range(self.k):
             tracker = self.trackers[k]
-            tau = self.leader_ctrls[k].act(self.leaders[k], tracker.target)
-            tau = tau * np.array([self.leader_scale[k], 1.0])
-            self.leaders[k] = rk4_step(self.leaders[k], tau, dt=self.plants[k].dt)
+            if self.n_fish == 2:
+                self.leaders[k] = self.plants[k].state[0]
+            else:
+                tau = self._leader_torques(k, self.leaders[k])
+                self.leaders[k] = rk4_step(self.leaders[k], tau, dt=self.plants[k].dt)
             tracker.update(self.leaders[k, :2])
             self.targets[k] = self._eq1(k)
             self.target_vel[k] = self.velocity[k].update(self.targets[k])
@@ -102,9 +125,9 @@ class FollowEnv(FixPointEnv):
         }
 
     def load_state_dict(self, sd: dict[str, torch.Tensor]) -> None:
+        self.leaders = sd["env.leaders"].numpy().copy()  # first: the plants place the leaders
         super().load_state_dict(sd)
         self.mission_seeds = sd["env.mission_seeds"].numpy().copy()
-        self.leaders = sd["env.leaders"].numpy().copy()
         for k, ctrl in enumerate(self.leader_ctrls):
             self._draw(k)
             self.velocity[k].update(self.targets[k])  # its memory: the current target
