@@ -80,9 +80,14 @@ def test_follow_episodes_do_not_end_at_the_target():
     assert not any(ended[:-1]) and ended[-1]
 
 
-def test_follow_resume_continues_identically(tmp_path):
+@pytest.mark.parametrize(
+    "extra", [{}, {"plant": "mujoco", "leader_in_plant": True}], ids=["analytic", "leader_in_plant"]
+)
+def test_follow_resume_continues_identically(tmp_path, extra):
+    """Resumes are exact, also with the leader in a two-fish mujoco plant (placed from the
+    checkpoint's leader and follower states)."""
     torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0], **TINY)
+    cfg = TrainConfig(seeds=[0], **dict(TINY, **extra))
     Trainer(cfg, tmp_path / "full").run(progress=False)
     part = Trainer(cfg, tmp_path / "cut")
     assert part.run(max_steps=57, progress=False) == "interrupted"
@@ -147,17 +152,3 @@ def test_leader_in_plant_swims_in_the_followers_plant_and_is_the_eq1_source():
 def test_leader_in_plant_needs_follow_episodes():
     with pytest.raises(InputError, match="leader_in_plant"):
         TrainConfig(leader_in_plant=True)
-
-
-def test_leader_in_plant_resume_continues_identically(tmp_path):
-    """The two-fish mujoco plant resumes from the checkpoint's leader and follower states."""
-    torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0], **dict(TINY, plant="mujoco", leader_in_plant=True))
-    Trainer(cfg, tmp_path / "full").run(progress=False)
-    part = Trainer(cfg, tmp_path / "cut")
-    assert part.run(max_steps=57, progress=False) == "interrupted"
-    del part
-    assert Trainer(cfg, tmp_path / "cut", resume=True).run(progress=False) == "finished"
-    full = np.loadtxt(tmp_path / "full" / "log.csv", delimiter=",", skiprows=1)
-    cut = np.loadtxt(tmp_path / "cut" / "log.csv", delimiter=",", skiprows=1)
-    assert np.array_equal(full, cut)
