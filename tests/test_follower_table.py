@@ -95,3 +95,18 @@ def test_n_followers_keeps_the_layouts_first_followers():
     one = run_cell("square", "analytic", "printed", "los", "pddpg", [0, 1], 21.0, None, 1)
     assert len(one["phi_rmse_deg_per_run"]) == 2  # two seeds x one follower
     assert np.isfinite(one["phi_rmse_deg"])
+
+
+def test_first_seed_picks_the_episodes_seeds(capsys):
+    """``first_seed`` shifts the cell's seeds: seeds 1-2 of a cell are seed 1 then seed 2."""
+    from fishmj.studies.follower_table import run_cell
+
+    kw = dict(layouts=["square"], plants=["analytic"], forms=["printed"], progress=False)
+    shifted = follower_table(["los"], seeds=1, first_seed=1, time_limit=21.0, **kw)
+    assert shifted["first_seed"] == 1
+    one = run_cell("square", "analytic", "printed", "los", "pddpg", [1], 21.0)
+    assert shifted["cells"][0]["phi_rmse_deg_per_run"] == one["phi_rmse_deg_per_run"]
+    zero = run_cell("square", "analytic", "printed", "los", "pddpg", [0], 21.0)
+    assert zero["phi_rmse_deg_per_run"] != one["phi_rmse_deg_per_run"]  # the jitter differs
+    assert main(["--first-seed", "-1"]) == 2
+    assert "--first-seed" in capsys.readouterr().err

@@ -2,14 +2,16 @@
 and eq-(1) form, with the same leader, scored by the paper's phi_sg RMSE / MAE over t in
 [10 s, 20 s] and the mean follower-target distance over that window.
 
-    python -m fishmj.studies.follower_table [--seeds N] [--plant-arg KEY=VALUE] [--json]
+    python -m fishmj.studies.follower_table [--seeds N] [--first-seed S] [--plant-arg KEY=VALUE]
+        [--n-followers N] [--json]
 
 Each cell (layout, plant, eq1_form, follower controller) runs ``seeds`` episodes (start jitter
-drawn from the seed) with every follower of the layout driven by that controller and the leader
-by ``--leader`` (default ``pddpg``, the shipped leader). A follower spec is a controller name or
-``pddpg:PATH`` (a policy file). Figures are means over seeds and over the layout's followers;
-``wins`` says, per (layout, plant, form), whether the first controller has the lowest RMSE with
-mean distance <= ``--max-distance``. ``--plant-arg`` sets a model knob of the MuJoCo plants
+drawn from seeds ``first_seed``, ``first_seed + 1``, ...) with every follower of the layout
+driven by that controller and the leader by ``--leader`` (default ``pddpg``, the shipped
+leader). A follower spec is a controller name or ``pddpg:PATH`` (a policy file). Figures are
+means over seeds and over the layout's followers; ``wins`` says, per (layout, plant, form),
+whether the first controller has the lowest RMSE with mean distance <= ``max_distance``
+(0.6 m). ``--plant-arg`` sets a model knob of the MuJoCo plants
 (:class:`fishmj.mjcf.Knobs`, e.g. ``fish_contacts=off``); the analytic plant has none.
 """
 
@@ -28,7 +30,7 @@ from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics
 from fishmj.mjcf import Knobs
 from fishmj.runner import ControllerPolicy, run_episode
-from fishmj.validation import parse_key_values
+from fishmj.validation import check_seed, parse_key_values
 
 LAYOUTS = ("square", "triangle", "zigzag")
 PLANTS = ("analytic", "mujoco")
@@ -107,6 +109,7 @@ def follower_table(
     progress: bool = True,
     knobs: dict | None = None,
     n_followers: int | None = None,
+    first_seed: int = 0,
 ) -> dict:
     """Every cell, and per (layout, plant, form) whether ``followers[0]`` wins; ``knobs``
     are model knobs of the MuJoCo plants; ``n_followers``: each layout's first N followers
@@ -124,7 +127,7 @@ def follower_table(
                             form,
                             f,
                             leader,
-                            list(range(seeds)),
+                            list(range(first_seed, first_seed + seeds)),
                             time_limit,
                             knobs,
                             n_followers,
@@ -163,6 +166,7 @@ def follower_table(
     return {
         "leader": leader,
         "seeds": seeds,
+        "first_seed": first_seed,
         "knobs": dict(knobs or {}),
         "n_followers": n_followers,
         "time_limit_s": time_limit,
@@ -209,6 +213,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--leader", default="pddpg")
     p.add_argument("--seeds", type=int, default=3)
+    p.add_argument(
+        "--first-seed",
+        type=int,
+        default=0,
+        help="seed of the first episode of each cell (+1 each); 0-2 are the ones the "
+        "shipped follower was chosen on",
+    )
     p.add_argument("--layouts", default=",".join(LAYOUTS))
     p.add_argument("--plants", default=",".join(PLANTS))
     p.add_argument("--forms", default=",".join(FORMS))
@@ -237,6 +248,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.seeds < 1:
         raise SystemExit("--seeds: expected >= 1")
     try:
+        check_seed("--first-seed", args.first_seed, count=args.seeds)
         knobs = parse_key_values("--plant-arg", args.plant_arg or [], Knobs.__dataclass_fields__)
         out = follower_table(
             args.followers.split(","),
@@ -248,6 +260,7 @@ def main(argv: list[str] | None = None) -> int:
             args.time_limit,
             knobs=knobs,
             n_followers=args.n_followers,
+            first_seed=args.first_seed,
         )
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -256,7 +269,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"cells won by {args.followers.split(',')[0]}: {out['cells_won']}/{out['cells_total']} "
         f"(lowest phi_sg RMSE and mean distance <= {out['max_distance_m']} m; "
-        f"{args.seeds} seeds, leader {args.leader}"
+        f"{args.seeds} seeds from {args.first_seed}, leader {args.leader}"
         + (f", first {args.n_followers} follower(s)" if args.n_followers is not None else "")
         + "".join(f", {k}={v}" for k, v in knobs.items())
         + ")"
