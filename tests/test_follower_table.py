@@ -110,3 +110,5 @@ def test_first_seed_picks_the_episodes_seeds(capsys):
     assert zero["phi_rmse_deg_per_run"] != one["phi_rmse_deg_per_run"]  # the jitter differs
     assert main(["--first-seed", "-1"]) == 2
     assert "--first-seed" in capsys.readouterr().err
+    assert main(["--n-followers", "0"]) == 2
+    assert "--n-followers" in capsys.readouterr().err

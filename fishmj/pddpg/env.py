@@ -63,6 +63,8 @@ def draw_episode(cfg: TrainConfig, gen: torch.Generator) -> tuple[np.ndarray, np
 class FixPointEnv:
     """K independent fix-point episodes stepped in lockstep; slot k draws only from ``gens[k]``."""
 
+    n_fish = 1  # fish in each slot's plant; the agent is the last
+
     def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):
         self.cfg = cfg
         self.gens = generators
@@ -76,8 +78,6 @@ class FixPointEnv:
         self.yaw_threshold = math.radians(cfg.yaw_rate_threshold_deg_s)
         for k in range(self.k):
             self.reset_slot(k)
-
-    n_fish = 1  # fish in each slot's plant; the agent is the last
 
     def reset_slot(self, k: int) -> None:
         """Start a new episode in slot k (see :func:`draw_episode`)."""

@@ -12,7 +12,7 @@ episodes. Everything else -- the predictive buffer, rewards, d_max -- is :class:
 
 With ``cfg.leader_in_plant`` the leader swims in the follower's plant instead (a two-fish plant,
 the leader first): it has the plant's dynamics and, on ``mujoco``, the two fish collide, as they
-do in the school tasks; the leader acts on its observed state before each plant step. The
+do in the school tasks; the leader acts on its plant state before each plant step. The
 follower's observation is unchanged (it does not see the leader).
 """
 
@@ -80,7 +80,7 @@ class FollowEnv(FixPointEnv):
     def _plant_actions(self, k: int, tau: np.ndarray) -> np.ndarray:
         if self.n_fish == 1:
             return tau[None]
-        return np.stack([self._leader_torques(k, self.plants[k].observe()[0]), tau])
+        return np.stack([self._leader_torques(k, self.leaders[k]), tau])  # leaders: the plant's
 
     def _eq1(self, k: int) -> np.ndarray:
         m = self.missions[k]

@@ -249,6 +249,8 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("--seeds: expected >= 1")
     try:
         check_seed("--first-seed", args.first_seed, count=args.seeds)
+        if args.n_followers is not None and args.n_followers < 1:
+            raise InputError(f"--n-followers {args.n_followers}: expected >= 1")
         knobs = parse_key_values("--plant-arg", args.plant_arg or [], Knobs.__dataclass_fields__)
         out = follower_table(
             args.followers.split(","),
