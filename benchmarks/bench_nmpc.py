@@ -135,7 +135,7 @@ def school_period(fast: str, n: int, steps: int, jit: bool, compile: bool | None
     for k in range(steps):
         t0, c0 = time.perf_counter(), time.thread_time()
         targets = follower_targets(states[0], d_f, phi_f)
-        acts = followers.act(states[1:], targets)
+        acts = followers.act(states[1:], targets, states[0])
         wall.append(time.perf_counter() - t0)
         cpu.append(time.thread_time() - c0)
         states = plant.step(np.vstack([leader.act(states[0], waypoints(k, states[0])), acts]))

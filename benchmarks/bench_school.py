@@ -59,7 +59,7 @@ def school_period(n: int, steps: int, wake: bool, follower: str = "nmpc") -> dic
         if np.hypot(*(states[0, :2] - waypoints[target])) < sq["switch_distance"]:
             target = (target + 1) % len(waypoints)
         t0 = time.perf_counter()
-        acts = followers.act(states[1:], follower_targets(states[0], d_f, phi_f))
+        acts = followers.act(states[1:], follower_targets(states[0], d_f, phi_f), states[0])
         t1 = time.perf_counter()
         states = plant.step(np.vstack([leader.act(states[0], waypoints[target]), acts]))
         t2 = time.perf_counter()

@@ -50,6 +50,7 @@ ENVELOPES: dict[str, tuple[list[float], list[float]]] = {
     "normalised": ([-_FEATURE] * 2, [_FEATURE] * 2),
     "reward_terms": ([-_FEATURE] * 3, [0.0] * 3),
 }
+ENVELOPES["leader"] = ENVELOPES["state"]  # school tasks: the leader's state
 
 
 def _box(key: str, shape: tuple[int, ...]) -> spaces.Box:
@@ -61,7 +62,8 @@ class FishGymEnv(gymnasium.Env):
     """gymnasium.Env over a dm_control environment of ``fishmj.suite`` with one agent fish.
 
     ``flat=True``: the observation is one float32 vector, the task's observation entries
-    concatenated in spec order (state, target, error, normalised, reward_terms)."""
+    concatenated in spec order (state, target, error, normalised, reward_terms, and on school
+    tasks leader)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 

@@ -67,12 +67,14 @@ class ControllerPolicy:
         n = self.task.n_controlled
         states = np.asarray(observation["state"]).reshape(n, 6)
         targets = np.asarray(observation["target"]).reshape(n, 2)
+        leaders = observation.get("leader")  # school tasks: the leader's state per fish
+        leaders = [None] * n if leaders is None else np.asarray(leaders).reshape(n, 6)
         physical = np.empty((n, 2))
         for i, c in enumerate(self.controllers):
             if c is None:
                 physical[i] = self.task.physical_action(self.rng.uniform(-1, 1, (n, 2)))[i]
             else:
-                physical[i] = c.act(states[i], targets[i])
+                physical[i] = c.act(states[i], targets[i], leaders[i])
         return self.task.normalised_action(physical)
 
 

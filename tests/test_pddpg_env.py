@@ -52,6 +52,23 @@ def test_motion_observation_by_hand():
     assert np.allclose(env.obs()[0, -3:], expected[-3:])
 
 
+def test_leader_proximity_by_hand():
+    """The unit vector to the leader in the fish's body frame, times 10 (1 - distance / 1.5 m),
+    and zero from 1.5 m on."""
+    from fishmj.pddpg.observation import NEAR, leader_proximity
+
+    state = np.array([1.0, 1.0, math.pi / 2, 0.0, 0.0, 0.0])  # facing +y
+    ahead = leader_proximity(state, np.array([1.0, 1.6]))  # 0.6 m straight ahead
+    assert np.allclose(ahead, [10 * (1 - 0.6 / NEAR), 0.0])
+    left = leader_proximity(state, np.array([0.7, 1.0]))  # 0.3 m to the fish's left (-x)
+    assert np.allclose(left, [0.0, 10 * (1 - 0.3 / NEAR)])
+    assert np.allclose(leader_proximity(state, np.array([1.0, 1.0 + NEAR + 0.1])), 0.0)
+    obs = observe_as("leader", state, np.array([4.0, 5.0]), 10.0, np.zeros(2), np.array([1.0, 1.6]))
+    assert obs.shape == (6,) and np.allclose(obs[4:], ahead)
+    with pytest.raises(InputError, match="leader"):
+        observe_as("leader", state, np.array([4.0, 5.0]), 10.0, np.zeros(2))
+
+
 def test_bilateral_thrust_correction():
     assert np.allclose(to_torques(np.array([-1.0, -1.0]), 3.0, 6.0), [0.0, -6.0])
     assert np.allclose(to_torques(np.array([1.0, 1.0]), 3.0, 6.0), [6.0, 6.0])

@@ -81,11 +81,13 @@ def test_follow_episodes_do_not_end_at_the_target():
 
 
 @pytest.mark.parametrize(
-    "extra", [{}, {"plant": "mujoco", "leader_in_plant": True}], ids=["analytic", "leader_in_plant"]
+    "extra",
+    [{}, {"plant": "mujoco", "leader_in_plant": True, "observation": "leader"}],
+    ids=["analytic", "leader_in_plant"],
 )
 def test_follow_resume_continues_identically(tmp_path, extra):
     """Resumes are exact, also with the leader in a two-fish mujoco plant (placed from the
-    checkpoint's leader and follower states)."""
+    checkpoint's leader and follower states) seen by the follower."""
     torch.set_num_threads(1)
     cfg = TrainConfig(seeds=[0], **dict(TINY, **extra))
     Trainer(cfg, tmp_path / "full").run(progress=False)
@@ -152,3 +154,74 @@ def test_leader_in_plant_swims_in_the_followers_plant_and_is_the_eq1_source():
 def test_leader_in_plant_needs_follow_episodes():
     with pytest.raises(InputError, match="leader_in_plant"):
         TrainConfig(leader_in_plant=True)
+
+
+def test_leader_observation_sees_the_leader_also_in_predicted_transitions():
+    """``observation="leader"``: the follower sees ``target_velocity``'s inputs and the plant's
+    leader by :func:`leader_proximity`; a predicted transition moves the leader on along its own
+    velocity for the N_p - 1 periods it moves the target (rule ``velocity``)."""
+    from fishmj.pddpg.observation import leader_proximity, leader_velocity, observe, predict
+
+    cfg = TrainConfig(
+        **dict(
+            FOLLOW,
+            plant="mujoco",
+            leader_in_plant=True,
+            observation="leader",
+            predict_target="velocity",
+        )
+    )
+    env = FollowEnv(cfg, [torch.Generator().manual_seed(4)])
+    plant = env.plants[0]
+    for _ in range(30):  # the leader gets going
+        env.step(np.zeros((1, 2)))
+    lead = plant.state[0].copy()
+    plant.reset(np.stack([lead, [*(lead[:2] + [-0.4, 0.3]), lead[2], 0.2, 0.0, 0.8]]))
+    s_t = env.states()[0]
+    want = np.concatenate(
+        [
+            observe(s_t, env.targets[0], env.d_max[0], env.target_vel[0]),
+            leader_proximity(s_t, lead[:2]),
+        ]
+    )
+    assert np.allclose(env.obs()[0], want) and np.linalg.norm(want[4:]) > 1.0
+    a = np.array([[0.5, 0.9]])
+    tr = env.step(a)
+    assert tr["predicted"][0]
+    lead1 = plant.state[0]
+    pred = predict(s_t, to_torques_of(cfg, a[0]), 5)
+    moved = lead1[:2] + leader_velocity(lead1) * 0.1 * 4
+    assert np.allclose(tr["next_obs"][0, 4:], leader_proximity(pred, moved), atol=1e-12)
+
+
+def to_torques_of(cfg: TrainConfig, a: np.ndarray) -> np.ndarray:
+    from fishmj.pddpg.observation import to_torques
+
+    return to_torques(a, cfg.thrust_half_range, cfg.moment_limit)
+
+
+def test_leader_observation_needs_follow_episodes():
+    with pytest.raises(InputError, match="observation"):
+        TrainConfig(observation="leader")
+
+
+def test_leader_observation_policy_acts_where_the_task_shows_the_leader(tmp_path):
+    """A follower trained with the ``leader`` observation acts through the runner on the school
+    tasks, which give every controlled fish the leader's state, and names what is missing where
+    it is called without it."""
+    from fishmj import suite
+    from fishmj.runner import ControllerPolicy, run_episode
+
+    torch.set_num_threads(1)
+    cfg = TrainConfig(seeds=[0], **dict(TINY, observation="leader"))
+    Trainer(cfg, tmp_path).run(progress=False)
+    ctrl = make_controller("pddpg", role="follower", policy=tmp_path / "policy_s0_np5.npz")
+    state, target = np.array([2.0, 2.0, 0.0, 0.1, 0.0, 0.0]), np.array([3.0, 2.5])
+    with pytest.raises(InputError, match="leader"):
+        ctrl.act(state, target)
+    assert np.all(np.isfinite(ctrl.act(state, target, np.array([2.5, 2.0, 0.0, 0.2, 0.0, 0.0]))))
+    env = suite.load(
+        "school", "follow", task_kwargs={"plant": "analytic", "random": 0, "time_limit": 3.0}
+    )
+    ep = run_episode(env, ControllerPolicy(env.task, [ctrl]))
+    assert len(ep.rewards) == 30 and np.all(np.isfinite(ep.actions))

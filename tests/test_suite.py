@@ -37,7 +37,8 @@ def test_specs_identical_on_every_plant(domain, task):
     envs = [_load(domain, task, plant=p) for p in PLANTS]
     a0, o0 = envs[0].action_spec(), envs[0].observation_spec()
     assert np.all(a0.minimum == -1) and np.all(a0.maximum == 1)
-    assert set(o0) == {"state", "target", "error", "normalised", "reward_terms"}
+    keys = {"state", "target", "error", "normalised", "reward_terms"}
+    assert set(o0) == keys | ({"leader"} if domain == "school" else set())
     for env in envs[1:]:
         assert env.action_spec() == a0
         assert env.observation_spec() == o0
@@ -226,3 +227,15 @@ def test_each_task_reports_its_own_metrics(name, keys):
     if "followers" in m:
         assert "path_length_m" in m["leader"] and len(m["followers"]) == 2
         assert all(f["controller"] == "los" and f["mean_distance_m"] < 1.0 for f in m["followers"])
+
+
+@pytest.mark.parametrize("task", ["square", "follow"])
+def test_school_observations_show_every_controlled_fish_the_leader(task):
+    env = _load("school", task)
+    ts = env.reset()
+    for _ in range(3):
+        ts = env.step(np.zeros(env.action_spec().shape))
+    n = env.task.n_controlled
+    leaders = np.asarray(ts.observation["leader"]).reshape(n, 6)
+    np.testing.assert_array_equal(leaders, np.tile(env.physics.observed_states()[0], (n, 1)))
+    assert "leader" not in _load("fish", "cruise").reset().observation

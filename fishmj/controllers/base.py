@@ -56,18 +56,31 @@ class Controller(ABC):
         self.stats: list[StepStats] = []
         self._last_iterations = 0
         self._last_status = "ok"
+        self.leader: np.ndarray | None = None  # the leader's state of the current act()
 
     def reset(self) -> None:
         """Forget the previous episode (warm starts, filters, statistics)."""
         self.stats = []
 
-    def act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
+    def act(
+        self, state: np.ndarray, target: np.ndarray, leader: np.ndarray | None = None
+    ) -> np.ndarray:
+        """(tau_u, tau_r) for the fish at ``state`` steering to ``target``; ``leader`` is the
+        observed state (6,) of the fish it follows where the task has one (kept in ``leader``
+        for controllers that use it, PDDPG's ``leader`` observation; None: no leader)."""
         state = np.asarray(state, dtype=float).reshape(-1)
         target = np.asarray(target, dtype=float).reshape(-1)
         if state.shape != (6,) or not np.all(np.isfinite(state)):
             raise InputError(f"{self.name}: state must be 6 finite numbers, got {state.tolist()}")
         if target.shape != (2,) or not np.all(np.isfinite(target)):
             raise InputError(f"{self.name}: target must be 2 finite numbers, got {target.tolist()}")
+        if leader is not None:
+            leader = np.asarray(leader, dtype=float).reshape(-1)
+            if leader.shape != (6,) or not np.all(np.isfinite(leader)):
+                raise InputError(
+                    f"{self.name}: leader must be 6 finite numbers, got {leader.tolist()}"
+                )
+        self.leader = leader
         self._last_iterations, self._last_status = 0, "ok"
         t0 = time.perf_counter()
         action = np.asarray(self._act(state, target), dtype=float)

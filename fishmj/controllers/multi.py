@@ -45,8 +45,11 @@ class ControllerGroup:
         for c in self.controllers:
             c.reset()
 
-    def act(self, states: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        """Actions (n, 2) for every fish's state and target."""
+    def act(
+        self, states: np.ndarray, targets: np.ndarray, leader: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Actions (n, 2) for every fish's state and target; ``leader``: the state (6,) of the
+        fish they follow, if any (see :meth:`Controller.act`)."""
         states = np.asarray(states, dtype=float)
         targets = np.asarray(targets, dtype=float)
         n = len(self.controllers)
@@ -54,7 +57,7 @@ class ControllerGroup:
             raise InputError(
                 f"states {states.shape} and targets {targets.shape}: expected ({n}, 6) and ({n}, 2)"
             )
-        return np.stack([c.act(s, t) for c, s, t in zip(self.controllers, states, targets)])
+        return np.stack([c.act(s, t, leader) for c, s, t in zip(self.controllers, states, targets)])
 
     def period_times_s(self) -> np.ndarray:
         """Solve time of every control period so far: the sum over the group's fish."""

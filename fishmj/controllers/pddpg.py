@@ -38,6 +38,7 @@ from fishmj.pddpg.checkpoint import load_policy
 from fishmj.pddpg.observation import (
     PREDICT_TARGETS,
     TargetVelocity,
+    leader_velocity,
     observe_as,
     predict,
     predicted_target,
@@ -106,11 +107,22 @@ class PDDPGController(Controller):
         if self._target is None or not np.array_equal(target, self._target):
             self._target = target.copy()
             self._d_max = self.fixed_d_max or d_max_from_start(state[:2], target)
+        leader = self.leader
+        if self.observation == "leader" and leader is None:
+            raise InputError(
+                f"{self.policy_path.name}: its 'leader' observation needs the leader's state "
+                "(school tasks give it; act(state, target, leader))"
+            )
         seen, seen_target = state, target
+        seen_leader = None if leader is None else leader[:2]
         if self.predict_at_test and self.n_p > 0 and abs(state[5]) > self.yaw_threshold:
             seen = predict(state, self._last_torques, self.n_p, self.params, self.dt)
             seen_target = predicted_target(target, velocity, self.n_p, self.predict_target, self.dt)
-        obs = observe_as(self.observation, seen, seen_target, self._d_max, velocity)
+            if leader is not None:  # the leader moves on like the target
+                seen_leader = predicted_target(
+                    leader[:2], leader_velocity(leader), self.n_p, self.predict_target, self.dt
+                )
+        obs = observe_as(self.observation, seen, seen_target, self._d_max, velocity, seen_leader)
         torques = to_torques(
             self.network_action(obs),
             float(self.meta["thrust_half_range"]),

@@ -80,8 +80,8 @@ class SelectorController(Controller):
         return False
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
-        a_primary = self.primary.act(state, target)
-        a_secondary = self.secondary.act(state, target)
+        a_primary = self.primary.act(state, target, self.leader)
+        a_secondary = self.secondary.act(state, target, self.leader)
         if self.rule == "toggle":
             use_secondary = self.use_secondary
         else:

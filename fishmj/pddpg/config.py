@@ -95,8 +95,10 @@ class TrainConfig:
     # target's body-frame velocity (finite differences of the targets, the same at test time;
     # fishmj/pddpg/observation.py), so a follower can match a moving point's speed;
     # "velocities" adds the fish's own (u, v) as well, so the closing speed is observable;
-    # "motion" adds its yaw rate r too, so a turn can be stopped on the bearing.
-    observation: Literal["paper", "target_velocity", "velocities", "motion"] = "paper"
+    # "motion" adds its yaw rate r too, so a turn can be stopped on the bearing; "leader"
+    # (follow episodes) is "target_velocity" plus where the leader is when it is near, so a
+    # follower can swim round it (best with ``leader_in_plant``, where the two collide).
+    observation: Literal["paper", "target_velocity", "velocities", "motion", "leader"] = "paper"
     # Where a predicted transition puts the target: "hold" (the paper; its targets are static)
     # keeps the target of the real step, so against a moving target the fish's N_p-step
     # prediction looks N_p - 1 periods closer than it can be and the learned thrust falls
@@ -148,7 +150,8 @@ class TrainConfig:
             and 0 < self.leader_thrust_scale[0] <= self.leader_thrust_scale[1] <= 1,
             "leader_in_plant": not self.leader_in_plant or self.task == "follow",
             "keep_distance": math.isfinite(self.keep_distance) and self.keep_distance >= 0,
-            "observation": self.observation in OBSERVATIONS,
+            "observation": self.observation in OBSERVATIONS
+            and (self.observation != "leader" or self.task == "follow"),
             "predict_target": self.predict_target in PREDICT_TARGETS,
             "reward": self.reward == "paper" or (self.reward == "time" and self.task == "fixpoint"),
         }

@@ -42,7 +42,13 @@ import torch
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import target_error
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.observation import observe_as, predict, predicted_target, to_torques
+from fishmj.pddpg.observation import (
+    leader_velocity,
+    observe_as,
+    predict,
+    predicted_target,
+    to_torques,
+)
 from fishmj.plants import make_plant
 from fishmj.suite.common import REWARD_MARGIN, progress, step_reward
 from fishmj.suite.fish import sample_fixpoint
@@ -103,14 +109,25 @@ class FixPointEnv:
         """Place slot k's agent at state ``agent`` (6,) (and any other fish where they are)."""
         self.plants[k].reset(agent)
 
+    def leader_states(self) -> np.ndarray | None:
+        """States (K, 6) of the leaders the agents follow (fix-point episodes have none)."""
+        return None
+
     def _observe(
-        self, states: np.ndarray, target_vel: np.ndarray, targets: np.ndarray | None = None
+        self,
+        states: np.ndarray,
+        target_vel: np.ndarray,
+        targets: np.ndarray | None = None,
+        leader_xy: np.ndarray | None = None,
     ) -> np.ndarray:
         """Observations (K, obs_dim) of ``states`` towards ``targets`` (default: the current
         ones); the target velocity (the random walk's, or follow episodes' finite differences)
-        for every observation but ``paper``."""
+        for every observation but ``paper``; the leaders at ``leader_xy`` (default: where they
+        are) for ``leader``."""
         targets = self.targets if targets is None else targets
-        return observe_as(self.cfg.observation, states, targets, self.d_max, target_vel)
+        if leader_xy is None and (leaders := self.leader_states()) is not None:
+            leader_xy = leaders[:, :2]
+        return observe_as(self.cfg.observation, states, targets, self.d_max, target_vel, leader_xy)
 
     def obs(self) -> np.ndarray:
         """Normalised observations (K, obs_dim)."""
@@ -140,13 +157,19 @@ class FixPointEnv:
             & c.predictive_buffer
         )
         stored, stored_targets = s_next.copy(), self.targets.copy()
+        leaders = self.leader_states()
+        stored_leaders = None if leaders is None else leaders[:, :2].copy()
         for k in np.flatnonzero(predicted):
             stored[k] = predict(s_t[k], torques[k], self.nps[k])
             stored_targets[k] = predicted_target(
                 self.targets[k], self.target_vel[k], self.nps[k] - 1, c.predict_target
             )
+            if leaders is not None:  # the leader moves on like the target
+                stored_leaders[k] = predicted_target(
+                    leaders[k, :2], leader_velocity(leaders[k]), self.nps[k] - 1, c.predict_target
+                )
         real_next_obs = self._observe(s_next, self.target_vel)
-        next_obs = self._observe(stored, self.target_vel, stored_targets)
+        next_obs = self._observe(stored, self.target_vel, stored_targets, stored_leaders)
         if d_t is not None:
             rew = self._time_reward(d_t, stored, stored_targets)
             real_rew = self._time_reward(d_t, s_next, self.targets)

@@ -12,8 +12,8 @@ episodes. Everything else -- the predictive buffer, rewards, d_max -- is :class:
 
 With ``cfg.leader_in_plant`` the leader swims in the follower's plant instead (a two-fish plant,
 the leader first): it has the plant's dynamics and, on ``mujoco``, the two fish collide, as they
-do in the school tasks; the leader acts on its plant state before each plant step. The
-follower's observation is unchanged (it does not see the leader).
+do in the school tasks; the leader acts on its plant state before each plant step. Only the
+``leader`` observation shows the follower where its leader is.
 """
 
 from __future__ import annotations
@@ -81,6 +81,9 @@ class FollowEnv(FixPointEnv):
         if self.n_fish == 1:
             return tau[None]
         return np.stack([self._leader_torques(k, self.leaders[k]), tau])  # leaders: the plant's
+
+    def leader_states(self) -> np.ndarray:
+        return self.leaders
 
     def _eq1(self, k: int) -> np.ndarray:
         m = self.missions[k]

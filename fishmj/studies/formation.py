@@ -205,7 +205,7 @@ def pick_slot(setup: FormationSetup, result: dict, controller: str) -> dict:
             best["d_f"],
             best["phi_f_deg"],
             best["tail_phase_deg"] or 0.0,
-            lambda lead, fol, slot, c=ctrl: c.act(fol, slot),
+            lambda lead, fol, slot, c=ctrl: c.act(fol, slot, lead),
         )
     return {
         "controller": controller,

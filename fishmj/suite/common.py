@@ -5,7 +5,8 @@ Conventions (documented choices):
   physical range: leader thrust 0-6 N, follower 0-8 N, yaw moment +-6 N m (Sec. 3.1.2).
 * Observations per controlled fish: ``state`` (x, y, phi, u, v, r) as its sensors report it,
   ``target`` (x_g, y_g), ``error`` (d_sg, phi_sg), ``normalised`` (eq 9 with the task's d_max)
-  and ``reward_terms`` (eq 10's r1, r2, r3) for PDDPG.
+  and ``reward_terms`` (eq 10's r1, r2, r3) for PDDPG; tasks with a leader (``school``) add
+  ``leader``, the leader's state as its sensors report it (what a follower sees of it).
 * ``get_reward`` is suite-style in [0, 1]: a Gaussian tolerance on d_sg (1 inside the success
   distance, 0.1 at ``reward_margin`` beyond it) weighted by heading alignment (3 + cos phi_sg)/4,
   averaged over controlled fish.
@@ -245,7 +246,14 @@ class TargetTask(base.Task):
         obs["error"] = np.stack([d, phi], axis=-1).reshape(self._shape(2))
         obs["normalised"] = norm.reshape(self._shape(2))
         obs["reward_terms"] = terms.reshape(self._shape(3))
+        leader = self._leader_state(physics)
+        if leader is not None:
+            obs["leader"] = np.tile(leader, (self.n_controlled, 1)).reshape(self._shape(6))
         return obs
+
+    def _leader_state(self, physics: FishPhysics) -> np.ndarray | None:
+        """The observed state (6,) of the fish the others follow (tasks without one: None)."""
+        return None
 
     def steps_left(self, physics: FishPhysics) -> int:
         """Control steps left to the time limit (0 without one)."""

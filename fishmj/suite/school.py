@@ -135,6 +135,9 @@ class School(TargetTask):
     def _d_max_at_start(self, physics: FishPhysics) -> np.ndarray:
         return np.full(self.n_controlled, self.d_max)
 
+    def _leader_state(self, physics: FishPhysics) -> np.ndarray:
+        return physics.observed_states()[0]
+
     def _scripted_actions(self, physics: FishPhysics) -> dict[int, np.ndarray]:
         if self.leader_controller is None:
             return {}
