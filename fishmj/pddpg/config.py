@@ -54,6 +54,10 @@ class TrainConfig:
     buffer_size: int = 1_000_000  # not printed in the paper
     exploration_noise: float = 0.1  # Gaussian std on the tanh output; not printed
     bf16: bool = False  # bf16 matmuls (fp32 master weights) when True
+    # TD3's target policy smoothing (Fujimoto et al. 2018; ours): the critic's target action
+    # mu'(s') gets Gaussian noise of this std (clipped to +-2.5 std), so the critic cannot grow
+    # narrow peaks that the actor then rides as bang-bang moments; 0: the paper's DDPG.
+    target_noise: float = 0.0
     # Predictive buffer (Sec. 3.1.4, Algorithm 1). On by default (it is the paper's method);
     # False stores the real next state always (plain DDPG transitions whatever N_p is). The
     # test-time use of the predicted state is the controller's switch, ``predict_at_test``.
@@ -138,6 +142,7 @@ class TrainConfig:
             "buffer_size": self.buffer_size >= self.batch_size,
             "exploration_noise": math.isfinite(self.exploration_noise)
             and self.exploration_noise >= 0,
+            "target_noise": math.isfinite(self.target_noise) and 0 <= self.target_noise <= 1,
             "d_max": self.d_max is None or (math.isfinite(self.d_max) and self.d_max > 0),
             "checkpoint_every": self.checkpoint_every >= 1,
             "snapshot_every": self.snapshot_every >= 0,
