@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fishmj.dynamics import CONTROL_PERIOD, rk4_step
+from fishmj.dynamics import CONTROL_PERIOD, derivative, rk4_step
 from fishmj.errors import InputError
 from fishmj.features import normalised_state
 from fishmj.geometry import target_error
@@ -70,6 +70,13 @@ class TargetVelocity:
         return v if np.hypot(*v) <= V_JUMP else np.zeros(2)
 
 
+def body_frame(states: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """World-frame ``vectors`` (..., 2) in the body frame of ``states`` (..., 6)."""
+    c, s = np.cos(states[..., 2]), np.sin(states[..., 2])
+    v = np.asarray(vectors, float)
+    return np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
+
+
 def observe(
     states: np.ndarray,
     targets: np.ndarray,
@@ -90,13 +97,6 @@ def observe(
     return np.concatenate(parts, axis=-1)
 
 
-def body_frame(states: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """World-frame ``vectors`` (..., 2) in the body frame of ``states`` (..., 6)."""
-    c, s = np.cos(states[..., 2]), np.sin(states[..., 2])
-    v = np.asarray(vectors, float)
-    return np.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1]], axis=-1)
-
-
 def leader_proximity(states: np.ndarray, leader_xy: np.ndarray) -> np.ndarray:
     """Where the leader at ``leader_xy`` (..., 2) is for fish ``states`` (..., 6): the unit
     vector to it in the fish's body frame times ``K_V (1 - distance / NEAR)``, zero beyond
@@ -109,10 +109,9 @@ def leader_proximity(states: np.ndarray, leader_xy: np.ndarray) -> np.ndarray:
 
 
 def leader_velocity(leader: np.ndarray) -> np.ndarray:
-    """World-frame velocity (..., 2) of fish states ``leader`` (..., 6) from (phi, u, v)."""
-    c, s = np.cos(leader[..., 2]), np.sin(leader[..., 2])
-    u, v = leader[..., 3], leader[..., 4]
-    return np.stack([c * u - s * v, s * u + c * v], axis=-1)
+    """World-frame velocity (..., 2) of fish states ``leader`` (..., 6): eq (2)'s (x', y')."""
+    leader = np.asarray(leader, float)
+    return derivative(leader, np.zeros((*leader.shape[:-1], 2)))[..., :2]
 
 
 def observe_as(
