@@ -62,8 +62,8 @@ class FishGymEnv(gymnasium.Env):
     """gymnasium.Env over a dm_control environment of ``fishmj.suite`` with one agent fish.
 
     ``flat=True``: the observation is one float32 vector, the task's observation entries
-    concatenated in spec order (state, target, error, normalised, reward_terms, and on school
-    tasks leader)."""
+    concatenated in the Dict space's (sorted) key order: error, leader (school tasks only),
+    normalised, reward_terms, state, target."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
@@ -104,7 +104,7 @@ class FishGymEnv(gymnasium.Env):
         obs = {}
         for key, value in observation.items():
             value = np.array(value, dtype=np.float64)
-            if key == "state":
+            if key in ("state", "leader"):
                 value[PHI] = wrap_angle(value[PHI])
             box = self._dict_space[key]
             obs[key] = np.clip(value, box.low, box.high).astype(np.float32)

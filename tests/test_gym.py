@@ -1,6 +1,7 @@
 """The gymnasium view passes gymnasium's env_checker on every single-agent task and follows
 Stable-Baselines3's conventions."""
 
+import json
 import warnings
 
 import gymnasium
@@ -11,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 from fishmj import gym, suite
 from fishmj.errors import InputError
 from fishmj.state import PHI
+from fishmj.suite.layouts import TASKS_DIR
 
 SINGLE = [
     f"{d}/{t}"
@@ -62,3 +64,19 @@ def test_heading_is_wrapped_into_its_space():
     env = gym.make("fish/cruise", plant="analytic", start=(4.0, 4.0, 7.0), target=(6.0, 6.0))
     obs, _ = env.reset(seed=0)
     assert obs["state"][PHI] == pytest.approx(7.0 - 2 * np.pi, abs=1e-5)
+
+
+def test_school_follow_shows_the_agent_its_leader():
+    """The follower's gymnasium view has the leader's sensed state under ``leader`` (flat: 6
+    more floats), its heading wrapped like the fish's own."""
+    layout = json.loads((TASKS_DIR / "square.json").read_text())
+    layout["leader_start"] = [2.0, 2.0, 7.0]
+    env = gym.make("school/follow", plant="analytic", layout=layout)
+    obs, _ = env.reset(seed=1)
+    assert obs["leader"][PHI] == pytest.approx(7.0 - 2 * np.pi, abs=0.1)  # start jitter 5 deg
+    obs, *_ = env.step(np.zeros(2, np.float32))
+    leader = env.dm_env.physics.observed_states()[0]
+    leader[PHI] -= 2 * np.pi
+    np.testing.assert_allclose(obs["leader"], leader, rtol=1e-5, atol=1e-5)
+    flat = gym.make("school/follow", plant="analytic", flat=True)
+    assert flat.observation_space.shape == (21,)
