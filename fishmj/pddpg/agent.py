@@ -3,11 +3,11 @@
 The update is the textbook DDPG one (critic to the one-step TD target, actor up the critic's
 gradient, Polyak-averaged targets), with TD3's target policy smoothing as an option
 (``TrainConfig.target_noise``, off by default); per-slot losses are means over that slot's
-batch and their sum is minimised, so slot gradients stay independent. Speed measures that do not change the
-numbers a slot computes: gradients by the explicit chain rule (``networks.backward``: no
-autograd graph, no critic weight gradients in the actor step, no zero_grad), bf16 weight copies
-refreshed once per step (fp32 master weights), fused Adam and ``torch._foreach_lerp_`` soft
-updates. ``benchmarks/bench_train.py`` records what each bought.
+batch and their sum is minimised, so slot gradients stay independent. Speed measures that do
+not change the numbers a slot computes: gradients by the explicit chain rule
+(``networks.backward``: no autograd graph, no critic weight gradients in the actor step, no
+zero_grad), bf16 weight copies refreshed once per step (fp32 master weights), fused Adam and
+``torch._foreach_lerp_`` soft updates. ``benchmarks/bench_train.py`` records what each bought.
 """
 
 from __future__ import annotations
