@@ -3,6 +3,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from fishmj.studies.follower_table import follower_table, main
 
@@ -112,3 +113,30 @@ def test_first_seed_picks_the_episodes_seeds(capsys):
     assert "--first-seed" in capsys.readouterr().err
     assert main(["--n-followers", "0"]) == 2
     assert "--n-followers" in capsys.readouterr().err
+
+
+def test_contact_figures_read_the_metric_window_only():
+    """Closest centre distance per follower and the leader's top surge speed, both over
+    t in [10, 20] s: a close pass or a fast leader outside the window does not count."""
+    from fishmj.runner import Episode
+    from fishmj.studies.follower_table import contact_figures
+
+    t = np.arange(0.0, 25.01, 0.1)
+    states = np.zeros((len(t), 3, 6))
+    states[:, 0, 3] = 0.3
+    states[:, 1, 0], states[:, 2, 1] = 0.8, -0.6
+    states[t < 5, 1, 0], states[t < 5, 0, 3] = 0.1, 0.9  # outside the window
+    states[np.isclose(t, 15.0), 2, 1] = -0.25
+    states[np.isclose(t, 12.0), 0, 3] = 0.42
+    ep = Episode(
+        t,
+        states,
+        np.zeros((len(t), 3, 2)),
+        np.zeros((len(t) - 1, 3, 2)),
+        np.zeros(len(t) - 1),
+        True,
+    )
+    closest, top = contact_figures(ep)
+    assert np.allclose(closest, [0.8, 0.25]) and top == pytest.approx(0.42)
+    short = Episode(t[:50], states[:50], ep.targets[:50], ep.actions[:49], ep.rewards[:49], True)
+    assert np.all(np.isnan(contact_figures(short)[0])) and np.isnan(contact_figures(short)[1])
