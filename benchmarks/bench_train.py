@@ -262,10 +262,9 @@ def measure_end_to_end(
     import tempfile
 
     from fishmj.pddpg.config import follower_defaults
-    from fishmj.pddpg.threads import cap_threads
     from fishmj.pddpg.trainer import Trainer
 
-    used = cap_threads(threads)  # as Trainer.run does: no more threads than free cores
+    torch.set_num_threads(threads)  # the update rows' count (capped once, before they ran)
     rows = []
     for task in ("fixpoint", "follow"):
         for k in sorted({1, 6} & set(ks)):
@@ -298,7 +297,7 @@ def measure_end_to_end(
                         "task": task,
                         "K": k,
                         "dtype": "bf16" if bf16 else "fp32",
-                        "threads": used,
+                        "threads": threads,
                         "end_to_end": e2e[0],
                         "end_to_end_cpu": e2e[1],
                         "same_update": same[0],
@@ -342,6 +341,10 @@ def main() -> None:
     )
     a = ap.parse_args()
     flags = dtypes(a.bf16)
+    if a.procs == 1:  # as Trainer.run does, once, before this run's own load counts as busy
+        from fishmj.pddpg.threads import cap_threads
+
+        a.threads = cap_threads(a.threads)
     if a.procs == 1:
         results = [measure(a.threads, a.updates, a.ks, flags)]
     else:

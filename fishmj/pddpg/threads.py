@@ -3,25 +3,51 @@
 torch's CPU threads spin-wait for each other at every small op; with more threads than free
 cores one of them waits on a busy core and a DDPG update takes ~9x longer (measured: 90 ms
 instead of ~10 ms with 2 threads while another process held one of 2 cores). So the trainer
-caps its threads at the cores that are free (the process's CPU affinity less the 1-minute load
-average, at least 1) and says so. bf16 matmuls need AVX-512 (bf16) or AMX: on an AVX2-only CPU
-torch emulates them, and a 6 x 256 x 400 x 300 batched matmul took 201 ms in bf16 against 5.8 ms
-in fp32 (an AMD EPYC with AVX2, one thread, two training jobs on the cores), so the trainer
-warns before such a run.
+caps its threads at the cores that are free (the process's CPU affinity less the CPUs busy
+over a quarter second, read from /proc/stat while this process sleeps; the 1-minute load
+average where there is no /proc/stat, at least 1) and says so. The load average alone lags:
+a minute after a job has ended it still counts that job's cores as busy.
+
+bf16 matmuls need AVX-512 (bf16) or AMX: on an AVX2-only CPU torch emulates them, and a
+6 x 256 x 400 x 300 batched matmul took 201 ms in bf16 against 5.8 ms in fp32 (an AMD EPYC with
+AVX2, one thread, two training jobs on the cores), so the trainer warns before such a run.
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import time
 
 import torch
+
+
+def _cpu_times(stat: str = "/proc/stat") -> tuple[int, int, int]:
+    """(busy, total) jiffies of all CPUs together and the number of CPUs, from ``stat``."""
+    with open(stat) as f:
+        lines = f.read().splitlines()
+    fields = [int(v) for v in lines[0].split()[1:]]
+    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)  # idle + iowait
+    cpus = sum(1 for line in lines if line.startswith("cpu") and line[3:4].isdigit())
+    return sum(fields[:8]) - idle, sum(fields[:8]), cpus
+
+
+def busy_cpus(interval: float = 0.25, stat: str = "/proc/stat") -> float:
+    """CPUs busy over the next ``interval`` s (this process sleeps through it, so they are
+    other processes'); the 1-minute load average where ``stat`` cannot be read."""
+    try:
+        busy0, total0, cpus = _cpu_times(stat)
+        time.sleep(interval)
+        busy1, total1, _ = _cpu_times(stat)
+    except (OSError, ValueError, IndexError):
+        return os.getloadavg()[0]
+    return cpus * (busy1 - busy0) / max(total1 - total0, 1)
 
 
 def free_cores() -> int:
     """Cores this process may run on that other processes are not using (at least 1)."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return max(1, int((cores or 1) - os.getloadavg()[0] + 0.5))
+    return max(1, int((cores or 1) - busy_cpus() + 0.5))
 
 
 def cap_threads(requested: int | None = None) -> int:
@@ -31,9 +57,9 @@ def cap_threads(requested: int | None = None) -> int:
     free = free_cores()
     if want > free:
         print(
-            f"warning: {want} torch threads asked for but only {free} core(s) are free "
-            f"(load {os.getloadavg()[0]:.1f}); using {free} (more would spin-wait on busy "
-            "cores and slow every update several-fold)",
+            f"warning: {want} torch threads asked for but only {free} core(s) are free; "
+            f"using {free} (more would spin-wait on busy cores and slow every update "
+            "several-fold)",
             file=sys.stderr,
         )
         want = free
