@@ -341,11 +341,10 @@ def main() -> None:
     )
     a = ap.parse_args()
     flags = dtypes(a.bf16)
-    if a.procs == 1:  # as Trainer.run does, once, before this run's own load counts as busy
+    if a.procs == 1:
         from fishmj.pddpg.threads import cap_threads
 
-        a.threads = cap_threads(a.threads)
-    if a.procs == 1:
+        a.threads = cap_threads(a.threads)  # as Trainer.run does, once, before measuring
         results = [measure(a.threads, a.updates, a.ks, flags)]
     else:
         with mp.get_context("spawn").Pool(a.procs) as pool:

@@ -239,3 +239,14 @@ def test_school_observations_show_every_controlled_fish_the_leader(task):
     leaders = np.asarray(ts.observation["leader"]).reshape(n, 6)
     np.testing.assert_array_equal(leaders, np.tile(env.physics.observed_states()[0], (n, 1)))
     assert "leader" not in _load("fish", "cruise").reset().observation
+
+
+def test_leader_observation_is_the_same_noisy_reading_as_the_leaders_state():
+    """With sensor noise, every fish's ``leader`` entry is the reading the leader's own
+    ``state`` entry got (one sensor read per observation, not a second noise draw)."""
+    env = _load("school", "square", plant="mujoco", plant_kwargs={"noise_std": 0.01})
+    ts = env.reset()
+    ts = env.step(np.zeros(env.action_spec().shape))
+    states, leaders = np.asarray(ts.observation["state"]), np.asarray(ts.observation["leader"])
+    assert not np.array_equal(states[0], env.physics.fish_states()[0])  # noise is on
+    np.testing.assert_array_equal(leaders, np.tile(states[0], (len(leaders), 1)))

@@ -108,6 +108,8 @@ class TargetTask(base.Task):
     scripted actions for fish the agent does not control (``_scripted_actions``).
     """
 
+    leader_index: int | None = None  # the fish the others follow, observed as ``leader``
+
     def __init__(
         self,
         roles: list[Role],
@@ -233,7 +235,8 @@ class TargetTask(base.Task):
         return normalised_state(d, phi, self._d_max)
 
     def get_observation(self, physics: FishPhysics) -> collections.OrderedDict:
-        states = physics.observed_states()[self.controlled]
+        observed = physics.observed_states()  # once: a noisy plant draws new noise per call
+        states = observed[self.controlled]
         targets = self._targets(physics)
         d, phi = target_error(states, targets)
         norm = normalised_state(d, phi, self._d_max)
@@ -246,14 +249,10 @@ class TargetTask(base.Task):
         obs["error"] = np.stack([d, phi], axis=-1).reshape(self._shape(2))
         obs["normalised"] = norm.reshape(self._shape(2))
         obs["reward_terms"] = terms.reshape(self._shape(3))
-        leader = self._leader_state(physics)
-        if leader is not None:
+        if self.leader_index is not None:
+            leader = observed[self.leader_index]
             obs["leader"] = np.tile(leader, (self.n_controlled, 1)).reshape(self._shape(6))
         return obs
-
-    def _leader_state(self, physics: FishPhysics) -> np.ndarray | None:
-        """The observed state (6,) of the fish the others follow (tasks without one: None)."""
-        return None
 
     def steps_left(self, physics: FishPhysics) -> int:
         """Control steps left to the time limit (0 without one)."""

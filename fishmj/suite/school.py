@@ -41,6 +41,8 @@ SQUARE_WINDOW_S: tuple[float, float] = tuple(paper()["results"]["square_metric_w
 class School(TargetTask):
     """Leader-follower mission on a waypoint layout."""
 
+    leader_index = 0
+
     def __init__(
         self,
         layout: str | dict | Layout = "square",
@@ -134,9 +136,6 @@ class School(TargetTask):
 
     def _d_max_at_start(self, physics: FishPhysics) -> np.ndarray:
         return np.full(self.n_controlled, self.d_max)
-
-    def _leader_state(self, physics: FishPhysics) -> np.ndarray:
-        return physics.observed_states()[0]
 
     def _scripted_actions(self, physics: FishPhysics) -> dict[int, np.ndarray]:
         if self.leader_controller is None:
