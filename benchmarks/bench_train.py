@@ -12,19 +12,22 @@ matmuls natively (``--bf16 native``, the default: AVX-512 or AMX); an AVX2-only 
 ``--procs 2`` runs the whole measurement in that many processes at once and adds their rates
 (two cores, one thread each).
 
-The end-to-end rows time the real training loop (``Trainer._step``: act, the plant, the
-N_p-step analytic predictor, the buffer and one update per slot) on ``--plant`` for fix-point
-and follow episodes, beside the update-only rate of the same K and dtype in the same run
-(``e2e_ratio``), and against the training loop's own learner updating alone on one of its
-buffer's batches, timed in chunks that alternate with whole steps (``same_ratio``: the same
-learner, memory and load on both sides, so what it shows is the cost of everything but the
-update). The roofline rows say how far any update could go: the matmul FLOPs of one
-seed-update as torch's FlopCounterMode counts them on a real update (621.9 M for fishmj, the
-least a DDPG update of these networks does; 684.3 M for the textbook loop, whose actor step also
-takes the critic's weight gradients), the rate that achieves, and two roofs measured in the
-same run at the same threads and dtype (one 2048^3 matmul; the update's own K = 6 x 256x400x300
-bmm); ``ceiling`` is the most an update doing fishmj's FLOPs at a roof, with nothing else to do,
-could beat the textbook loop by. Readable tables, then one JSON line.
+The end-to-end rows time the real training loop (``Trainer._step``: act, the plant, the N_p-step
+analytic predictor, the buffer and one update per slot) on ``--plant`` for fix-point and follow
+episodes, in chunks that alternate with chunks of the update-only learner of the rows above (same K
+and dtype, a fresh synthetic batch per chunk; ``e2e_ratio``) and of the training loop's own learner
+updating alone on batches of its buffer (``same_ratio``: the same learner and memory, so what it
+shows is the cost of everything but the update). Alternating chunks see the same load and the same
+drift of the VM's speed, which between rows timed minutes apart moved bf16 ratios from 0.69 to 0.89
+in two runs. Each timed learner gets fresh batches, as real training does: repeated for hundreds of
+updates on one fixed batch, an update slowed down.
+The roofline rows say how far any update could go: the matmul FLOPs of one seed-update as torch's
+FlopCounterMode counts them on a real update (621.9 M for fishmj, the least a DDPG update of these
+networks does; 684.3 M for the textbook loop, whose actor step also takes the critic's weight
+gradients), the rate that achieves, and two roofs measured in the same run at the same threads and
+dtype (one 2048^3 matmul; the update's own K = 6 x 256x400x300 bmm); ``ceiling`` is the most an
+update doing fishmj's FLOPs at a roof, with nothing else to do, could beat the textbook loop by.
+Readable tables, then one JSON line.
 
     python benchmarks/bench_train.py [--threads 1] [--procs 1] [--updates 240] [--ks 1,6,30]
                                      [--e2e-steps 300] [--bf16 native|always|never]
@@ -65,6 +68,8 @@ import os
 import platform
 import statistics
 import time
+from collections.abc import Callable
+from functools import partial
 
 import torch
 from torch import nn
@@ -116,6 +121,17 @@ class Textbook:
                 pt.data.mul_(1 - self.tau).add_(self.tau * p.data)
 
 
+CLOCKS = ((0, ""), (1, "_cpu"))  # a rate pair's (wall, CPU) entries and their key suffixes
+
+
+def _learner(k: int, bf16: bool) -> DDPG:
+    """fishmj's learner of the update-only rows: K stacked seeds, the paper's networks."""
+    return DDPG(
+        TrainConfig(seeds=list(range(k)), lr=1e-3, bf16=bf16),
+        [torch.Generator().manual_seed(s) for s in range(k)],
+    )
+
+
 def _batch(k: int, g: torch.Generator) -> dict[str, torch.Tensor]:
     return {
         "obs": torch.randn(k, BATCH, 2, generator=g) * 5,
@@ -144,22 +160,23 @@ def _rate(step, seeds: int, n: int, chunks: int = 5) -> tuple[float, float]:
 
 
 def _interleaved(
-    update, step, seeds: int, n: int, chunks: int = 5
-) -> tuple[tuple[float, float], tuple[float, float]]:
-    """Median seed-updates/s (wall, CPU) of ``update`` alone and of ``step`` (the whole
-    training step), timed in alternating chunks in one process, so that both see the same
-    load, caches and learner."""
+    makers: dict[str, Callable[[], Callable[[], object]]], seeds: int, n: int, chunks: int = 5
+) -> dict[str, tuple[float, float]]:
+    """Median seed-updates/s (wall, CPU) of each of ``makers`` (name -> a function giving the
+    call to time, built untimed before each chunk, e.g. on fresh batches), timed in chunks of
+    ``n // chunks`` calls that alternate between them in one process, so that all see the same
+    load, caches and machine speed."""
     per = max(1, n // chunks)
-    rates: dict[int, tuple[list[float], list[float]]] = {0: ([], []), 1: ([], [])}
+    rates: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in makers}
     for _ in range(chunks):
-        for i, fn in enumerate((update, step)):
+        for name, make in makers.items():
+            fn = make()
             t0, c0 = time.perf_counter(), time.process_time()
             for _ in range(per):
                 fn()
-            rates[i][0].append(per * seeds / (time.perf_counter() - t0))
-            rates[i][1].append(per * seeds / (time.process_time() - c0))
-    med = {i: (statistics.median(w), statistics.median(c)) for i, (w, c) in rates.items()}
-    return med[0], med[1]
+            rates[name][0].append(per * seeds / (time.perf_counter() - t0))
+            rates[name][1].append(per * seeds / (time.process_time() - c0))
+    return {name: (statistics.median(w), statistics.median(c)) for name, (w, c) in rates.items()}
 
 
 def count_flops(fn) -> float:
@@ -228,10 +245,7 @@ def measure(
                 for agent, s in zip(books, slices):
                     agent.update(s)
 
-            mine = DDPG(
-                TrainConfig(seeds=list(range(k)), lr=1e-3, bf16=bf16),
-                [torch.Generator().manual_seed(s) for s in range(k)],
-            )
+            mine = _learner(k, bf16)
             base = _rate(textbook_step, k, n)
             ours = _rate(lambda mine=mine, b=b: mine.update(b), k, n)
             rows.append(
@@ -265,6 +279,7 @@ def measure_end_to_end(
     from fishmj.pddpg.trainer import Trainer
 
     torch.set_num_threads(threads)  # the update rows' count (capped once, before they ran)
+    g = torch.Generator().manual_seed(1)
     rows = []
     for task in ("fixpoint", "follow"):
         for k in sorted({1, 6} & set(ks)):
@@ -283,14 +298,22 @@ def measure_end_to_end(
                     lr=1e-3,
                     **extra,
                 )
+                alone = _learner(k, bf16)
                 with tempfile.TemporaryDirectory() as out:
                     tr = Trainer(cfg, out)
                     while tr.steps < cfg.learning_starts:  # warm-up: no updates yet
                         tr._step()
-                    e2e = _rate(tr._step, k, steps * k)
-                    batch = tr.buffer.sample(BATCH, tr.gens)
-                    same, e2e_same = _interleaved(
-                        lambda tr=tr, batch=batch: tr.agent.update(batch), tr._step, k, steps * k
+                    tr._step()
+                    r = _interleaved(
+                        {
+                            "update_only": lambda a=alone, k=k: partial(a.update, _batch(k, g)),
+                            "end_to_end": lambda tr=tr: tr._step,
+                            "same_update": lambda tr=tr: partial(
+                                tr.agent.update, tr.buffer.sample(BATCH, tr.gens)
+                            ),
+                        },
+                        k,
+                        steps,
                     )
                 rows.append(
                     {
@@ -298,14 +321,15 @@ def measure_end_to_end(
                         "K": k,
                         "dtype": "bf16" if bf16 else "fp32",
                         "threads": threads,
-                        "end_to_end": e2e[0],
-                        "end_to_end_cpu": e2e[1],
-                        "same_update": same[0],
-                        "same_update_cpu": same[1],
-                        "same_end_to_end": e2e_same[0],
-                        "same_end_to_end_cpu": e2e_same[1],
-                        "same_ratio": e2e_same[0] / same[0],
-                        "same_ratio_cpu": e2e_same[1] / same[1],
+                        **{f"{name}{sfx}": v[i] for name, v in r.items() for i, sfx in CLOCKS},
+                        **{
+                            f"{ratio}{sfx}": r["end_to_end"][i] / r[base][i]
+                            for ratio, base in (
+                                ("e2e_ratio", "update_only"),
+                                ("same_ratio", "same_update"),
+                            )
+                            for i, sfx in CLOCKS
+                        },
                     }
                 )
     return rows
@@ -395,23 +419,21 @@ def main() -> None:
     )
     if e2e:
         print(
-            f"\nend to end on {a.plant} (seed-updates/s per wall second; ratio to the "
-            "update-only rate of the same K and dtype above; same_cpu: the training loop's own "
-            "learner updating alone, timed in chunks alternating with the whole step, and the "
-            "whole step's CPU rate as a ratio of it)"
+            f"\nend to end on {a.plant} (seed-updates/s per wall second, and per CPU second; "
+            "update: the update-only learner of the rows above, end to end: the whole training "
+            "step, same: the training loop's own learner updating alone, each timed in chunks "
+            "that alternate with the others'; ratios: end to end over update and over same)"
         )
         print(
-            f"{'task':>8} {'K':>3} {'dtype':>5} {'e2e':>8} {'ratio':>6}   {'e2e_cpu':>8} "
-            f"{'ratio':>6}   {'same_cpu':>8} {'ratio':>6}"
+            f"{'task':>8} {'K':>3} {'dtype':>5} {'update':>8} {'e2e':>8} {'ratio':>6}   "
+            f"{'upd_cpu':>8} {'e2e_cpu':>8} {'ratio':>6}   {'same':>8} {'ratio':>6}"
         )
     for r in e2e:
-        upd = next(u for u in rows if u["K"] == r["K"] and u["dtype"] == r["dtype"])
-        r["e2e_ratio"] = r["end_to_end"] / upd["fishmj"]
-        r["e2e_ratio_cpu"] = r["end_to_end_cpu"] / upd["fishmj_cpu"]
         print(
-            f"{r['task']:>8} {r['K']:>3} {r['dtype']:>5} {r['end_to_end']:>8.1f} "
-            f"{r['e2e_ratio']:>6.2f}   {r['end_to_end_cpu']:>8.1f} {r['e2e_ratio_cpu']:>6.2f}"
-            f"   {r['same_update_cpu']:>8.1f} {r['same_ratio_cpu']:>6.2f}"
+            f"{r['task']:>8} {r['K']:>3} {r['dtype']:>5} {r['update_only']:>8.1f} "
+            f"{r['end_to_end']:>8.1f} {r['e2e_ratio']:>6.2f}   {r['update_only_cpu']:>8.1f} "
+            f"{r['end_to_end_cpu']:>8.1f} {r['e2e_ratio_cpu']:>6.2f}   "
+            f"{r['same_update']:>8.1f} {r['same_ratio']:>6.2f}"
         )
     machine = {
         "cpu": platform.processor() or platform.machine(),

@@ -86,3 +86,21 @@ def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
     assert np.allclose(seen[-1], want, atol=1e-9)
     with pytest.raises(InputError, match="predict_target"):
         make_controller("pddpg", role="follower", predict_target="ahead")
+
+
+def test_actor_acts_in_float64_with_the_files_float32_weights():
+    """The controller keeps float64 copies of the file's float32 layers (one cast at load, not
+    one per matmul): the same actions as the products numpy promotes, bit for bit."""
+    from fishmj.pddpg.checkpoint import load_policy
+
+    ctrl = make_controller("pddpg", role="leader")
+    stored, _ = load_policy(ctrl.policy_path)
+    assert {w.dtype for w in stored} == {np.dtype(np.float32)}
+    assert {w.dtype for w in ctrl.layers} == {np.dtype(np.float64)}
+    for obs in np.random.default_rng(0).normal(0.0, 5.0, (50, 2)):  # one at a time, as it acts
+        x = obs
+        for i in range(0, len(stored), 2):
+            x = x @ stored[i] + stored[i + 1]  # float64 @ float32: numpy casts the weights
+            if i < len(stored) - 2:
+                x = np.maximum(x, 0.0)
+        assert np.array_equal(ctrl.network_action(obs), np.tanh(x))

@@ -75,7 +75,10 @@ class PDDPGController(Controller):
             )
         self.predict_target = predict_target
         self.policy_path = Path(policy) if policy is not None else default_policy(role)
-        self.layers, self.meta = load_policy(self.policy_path)
+        layers, self.meta = load_policy(self.policy_path)
+        # float64 once: the observation is float64, and a float32 weight would be cast on every
+        # matmul (the same exact cast, so the same actions, at ~3x the cost of the product)
+        self.layers = [w.astype(np.float64) for w in layers]
         held = float(self.meta["d_max"])
         self.fixed_d_max = d_max if d_max is not None else (None if math.isnan(held) else held)
         self.n_p = int(self.meta["n_p"])
