@@ -56,3 +56,17 @@ def test_counted_flops_are_the_ddpg_updates_own():
 
 def test_matmul_peak_is_a_positive_rate():
     assert bench.matmul_peak(False, (2, 64, 64, 64), reps=3) > 0.1
+
+
+def test_end_to_end_rows_time_the_training_step_beside_the_update():
+    """Both tasks' rows carry the three rates, timed in alternating chunks, and their ratios."""
+    rows = bench.measure_end_to_end(1, 4, "analytic", ks=(1,), flags=(False,))
+    assert [(r["task"], r["K"], r["dtype"]) for r in rows] == [
+        ("fixpoint", 1, "fp32"),
+        ("follow", 1, "fp32"),
+    ]
+    for r in rows:
+        for name in ("update_only", "end_to_end", "same_update"):
+            assert r[name] > 0 and r[f"{name}_cpu"] > 0
+        assert r["e2e_ratio"] == r["end_to_end"] / r["update_only"]
+        assert r["same_ratio"] == r["end_to_end"] / r["same_update"]
