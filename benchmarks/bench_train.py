@@ -271,8 +271,9 @@ def measure_end_to_end(
     ks: tuple[int, ...] = (1, 6),
     flags: tuple[bool, ...] = (False, True),
 ) -> list[dict]:
-    """Seed-updates/s of the whole training step (see the module docstring) for K = 1 and 6,
-    those of them in ``ks`` (each needs its update-only row)."""
+    """Seed-updates/s of the whole training step, of the rows' update-only learner and of the
+    loop's own learner alone, in alternating chunks (see the module docstring), for K = 1 and 6,
+    those of them in ``ks``."""
     import tempfile
 
     from fishmj.pddpg.config import follower_defaults
