@@ -38,9 +38,9 @@ from fishmj.pddpg.checkpoint import load_policy
 from fishmj.pddpg.observation import (
     PREDICT_TARGETS,
     TargetVelocity,
-    leader_velocity,
     observe_as,
     predict,
+    predicted_leader,
     predicted_target,
     to_torques,
 )
@@ -122,9 +122,7 @@ class PDDPGController(Controller):
             seen = predict(state, self._last_torques, self.n_p, self.params, self.dt)
             seen_target = predicted_target(target, velocity, self.n_p, self.predict_target, self.dt)
             if leader is not None:  # the leader moves on like the target
-                seen_leader = predicted_target(
-                    leader[:2], leader_velocity(leader), self.n_p, self.predict_target, self.dt
-                )
+                seen_leader = predicted_leader(leader, self.n_p, self.predict_target, self.dt)
         obs = observe_as(self.observation, seen, seen_target, self._d_max, velocity, seen_leader)
         torques = to_torques(
             self.network_action(obs),

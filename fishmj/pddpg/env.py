@@ -43,9 +43,9 @@ from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import target_error
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.observation import (
-    leader_velocity,
     observe_as,
     predict,
+    predicted_leader,
     predicted_target,
     to_torques,
 )
@@ -165,9 +165,7 @@ class FixPointEnv:
                 self.targets[k], self.target_vel[k], self.nps[k] - 1, c.predict_target
             )
             if leaders is not None:  # the leader moves on like the target
-                stored_leaders[k] = predicted_target(
-                    leaders[k, :2], leader_velocity(leaders[k]), self.nps[k] - 1, c.predict_target
-                )
+                stored_leaders[k] = predicted_leader(leaders[k], self.nps[k] - 1, c.predict_target)
         real_next_obs = self._observe(s_next, self.target_vel)
         next_obs = self._observe(stored, self.target_vel, stored_targets, stored_leaders)
         if d_t is not None:

@@ -151,6 +151,15 @@ def predicted_target(
     return target + np.asarray(velocity, float) * (periods * dt)
 
 
+def predicted_leader(
+    leader: np.ndarray, periods: float, rule: str, dt: float = CONTROL_PERIOD
+) -> np.ndarray:
+    """Where the leader at state ``leader`` (..., 6) is ``periods`` control periods on, moved
+    like a target (:func:`predicted_target`) along its own eq (2) velocity."""
+    leader = np.asarray(leader, float)
+    return predicted_target(leader[..., :2], leader_velocity(leader), periods, rule, dt)
+
+
 def predict(
     state: np.ndarray,
     torques: np.ndarray,
