@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fishmj.controllers import Controller, make_controller
+from fishmj.controllers import Controller, controller_from_spec
 from fishmj.errors import InputError
 from fishmj.suite.common import TargetTask
 
@@ -54,7 +54,11 @@ class ControllerPolicy:
         self.names = list(names)
         self.rng = np.random.default_rng(seed)
         self.controllers: list[Controller | None] = [
-            c if not isinstance(c, str) else None if c == RANDOM else make_controller(c, role=r)
+            c
+            if not isinstance(c, str)
+            else None
+            if c == RANDOM
+            else controller_from_spec(c, role=r)
             for c, r in zip(controllers, task.roles)
         ]
 

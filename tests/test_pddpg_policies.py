@@ -69,10 +69,11 @@ def test_policy_file_errors_are_input_errors(tmp_path):
 def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
     """Above the yaw-rate threshold the actor sees the fish's N_p-step prediction (previous
     action held) against the current target (``hold``) or that target moved N_p periods along
-    its finite-difference velocity (``velocity``)."""
+    its finite-difference velocity (``velocity``); the distance lead is off here (its own tests:
+    tests/test_distance_lead.py)."""
     from fishmj.pddpg.observation import observe, predict
 
-    ctrl = make_controller("pddpg", role="follower", predict_target=rule)
+    ctrl = make_controller("pddpg", role="follower", predict_target=rule, distance_lead=0)
     seen = []
     act = ctrl.network_action
     ctrl.network_action = lambda obs: seen.append(obs) or act(obs)

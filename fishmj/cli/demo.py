@@ -13,6 +13,7 @@ import time
 
 from fishmj.cli.common import add_command, print_json
 from fishmj.cli.run import Mission, run_task
+from fishmj.controllers import spec_name
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
 from fishmj.resources import RENDERS
@@ -58,7 +59,7 @@ def print_comparison(result: dict) -> None:
     )
     for f in result["followers"]:
         c = f["controller"]
-        key = c if c in ("pddpg", "nmpc") else None
+        key = spec_name(c) if spec_name(c) in ("pddpg", "nmpc") else None
         paper_vals = (
             [
                 ref[f"square_follower_path_{key}"],

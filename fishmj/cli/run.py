@@ -9,7 +9,7 @@ from tqdm import tqdm
 
 from fishmj import suite
 from fishmj.cli.common import add_command, print_json
-from fishmj.controllers import CONTROLLERS
+from fishmj.controllers import CONTROLLERS, spec_name
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
 from fishmj.plants import PLANTS
@@ -116,7 +116,7 @@ def controller_names(task, args) -> tuple[list[str], dict]:
     leader = args.leader or args.controller
     followers = args.followers.split(",") if args.followers else [args.controller] * n_followers
     for name in [leader, *followers]:
-        if name not in known:
+        if spec_name(name) not in known:
             raise InputError(f"controller {name!r}: expected one of {', '.join(known)}")
     if args.followers and len(followers) != n_followers:
         raise InputError(f"--followers {args.followers}: the task has {n_followers} followers")

@@ -24,11 +24,25 @@ def make_controller(name: str, role: Role = "follower", **kwargs) -> Controller:
     return getattr(importlib.import_module(module), cls)(role=role, **kwargs)
 
 
+def spec_name(spec: str) -> str:
+    """The controller a spec builds: ``pddpg`` for ``pddpg:PATH`` and ``pddpg+lead=K``."""
+    return "pddpg" if spec.startswith(("pddpg:", "pddpg+")) else spec
+
+
 def controller_from_spec(spec: str, role: Role = "follower") -> Controller:
-    """A controller from a name or ``pddpg:PATH`` (PDDPG acting with the policy file PATH)."""
+    """A controller from a name or ``pddpg[:PATH][+lead=K]``: PDDPG acting with the policy file
+    PATH, its ``distance_lead`` set to K control periods."""
+    kwargs: dict = {}
+    if spec.startswith("pddpg"):
+        spec, sep, lead = spec.partition("+lead=")
+        if sep:
+            try:
+                kwargs["distance_lead"] = float(lead)
+            except ValueError:
+                raise InputError(f"{spec}+lead={lead}: expected a number of periods") from None
     if spec.startswith("pddpg:"):
-        return make_controller("pddpg", role=role, policy=spec.split(":", 1)[1])
-    return make_controller(spec, role=role)
+        return make_controller("pddpg", role=role, policy=spec.split(":", 1)[1], **kwargs)
+    return make_controller(spec, role=role, **kwargs)
 
 
 __all__ = [
@@ -39,4 +53,5 @@ __all__ = [
     "action_bounds",
     "controller_from_spec",
     "make_controller",
+    "spec_name",
 ]

@@ -22,6 +22,15 @@ Default on: with the shipped leader on the ``mujoco`` plant it cut the mean time
 fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circle, reached 479
 instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
 fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
+
+``distance_lead`` (control periods; default N_p for a policy that sees the target's velocity,
+i.e. one trained on moving targets, 0 for eq (9)'s ``paper`` pair): once the fish is more than
+0.3 m from its target (ramping to full at 0.5 m, ``observation.LEAD_RAMP_M``), the actor's d~
+is taken to the target that many periods ahead along its estimated velocity and its phi~ to
+where the target is, so a follower that has fallen behind thrusts for where its eq (1) point
+will be and steers for where it is. On the school follower table the shipped follower keeps
+within 0.6 m of its point in 11 of the 12 cells with it (9-10 without) and still points better
+than NMPC and LOS in all 12 (docs/choices.md).
 """
 
 from __future__ import annotations
@@ -38,6 +47,7 @@ from fishmj.pddpg.checkpoint import load_policy
 from fishmj.pddpg.observation import (
     PREDICT_TARGETS,
     TargetVelocity,
+    lead_distance,
     observe_as,
     predict,
     predicted_leader,
@@ -66,6 +76,7 @@ class PDDPGController(Controller):
         predict_at_test: bool = True,
         d_max: float | None = None,
         predict_target: str = "hold",
+        distance_lead: float | None = None,
         **kw,
     ):
         super().__init__(role=role, **kw)
@@ -85,6 +96,10 @@ class PDDPGController(Controller):
         self.yaw_threshold = math.radians(float(self.meta["yaw_rate_threshold_deg_s"]))
         self.predict_at_test = predict_at_test
         self.observation = str(self.meta["observation"])
+        if distance_lead is not None and not (math.isfinite(distance_lead) and distance_lead >= 0):
+            raise InputError(f"distance_lead={distance_lead}: expected control periods >= 0")
+        moving = self.observation != "paper"  # trained on moving targets: it sees their velocity
+        self.distance_lead = (self.n_p if moving else 0) if distance_lead is None else distance_lead
         self._velocity = TargetVelocity(self.dt)
         self.reset()
 
@@ -124,6 +139,10 @@ class PDDPGController(Controller):
             if leader is not None:  # the leader moves on like the target
                 seen_leader = predicted_leader(leader, self.n_p, self.predict_target, self.dt)
         obs = observe_as(self.observation, seen, seen_target, self._d_max, velocity, seen_leader)
+        if self.distance_lead:
+            obs = lead_distance(
+                obs, seen, seen_target, velocity, self._d_max, self.distance_lead, self.dt
+            )
         torques = to_torques(
             self.network_action(obs),
             float(self.meta["thrust_half_range"]),

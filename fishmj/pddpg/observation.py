@@ -134,6 +134,38 @@ def observe_as(
     return observe(states, targets, d_max, target_vel, own=OWN_ENTRIES[observation])
 
 
+# The lead ramps in from the 0.3 m radius of the paper's Done to full at d_f = 0.5 m (Sec. 4.2.3):
+# near its point the actor acts as trained, falling behind it thrusts for where the point goes.
+LEAD_RAMP_M = (0.3, 0.5)
+
+
+def lead_distance(
+    obs: np.ndarray,
+    states: np.ndarray,
+    targets: np.ndarray,
+    target_vel: np.ndarray,
+    d_max: np.ndarray | float,
+    periods: float,
+    dt: float = CONTROL_PERIOD,
+) -> np.ndarray:
+    """``obs`` with its d~ (entry 0) taken to the target up to ``periods`` control periods ahead
+    along ``target_vel`` (none within ``LEAD_RAMP_M[0]`` of the target, all of them beyond
+    ``LEAD_RAMP_M[1]``, linear between), its phi~ and the rest unchanged: a follower that has
+    fallen behind a moving point thrusts for where it will be and steers for where it is (the
+    controller's ``distance_lead``)."""
+    d_now, _ = target_error(states, targets)
+    near, full = LEAD_RAMP_M
+    share = np.clip((d_now - near) / (full - near), 0.0, 1.0)
+    ahead = (
+        np.asarray(targets, float)
+        + np.asarray(target_vel, float) * (share * periods * dt)[..., None]
+    )
+    d_sg, _ = target_error(states, ahead)
+    out = np.array(obs, float)
+    out[..., 0] = normalised_state(d_sg, np.zeros_like(d_sg), d_max)[..., 0]
+    return out
+
+
 def to_torques(a: np.ndarray, thrust_half_range: float, moment_limit: float) -> np.ndarray:
     """Network action (..., 2) in [-1, 1] -> (tau_u, tau_r) with the bilateral thrust shift."""
     a = np.asarray(a, float)

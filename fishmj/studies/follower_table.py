@@ -8,10 +8,11 @@ and eq-(1) form, with the same leader, scored by the paper's phi_sg RMSE / MAE o
 Each cell (layout, plant, eq1_form, follower controller) runs ``seeds`` episodes (start jitter
 drawn from seeds ``first_seed``, ``first_seed + 1``, ...) with every follower of the layout
 driven by that controller and the leader by ``--leader`` (default ``pddpg``, the shipped
-leader). A follower spec is a controller name or ``pddpg:PATH`` (a policy file). Figures are
-means over seeds and over the layout's followers (the progress lines and the JSON add how
-close each follower's centre comes to the leader's and the leader's top speed over the window:
-a follower that pushes the leader shows as a leader faster than it swims alone); ``wins``
+leader). A follower spec is a controller name or ``pddpg[:PATH][+lead=K]`` (a policy file;
+the distance lead in control periods, ``controller_from_spec``). Figures are means over
+seeds and over the layout's followers (the progress lines and the JSON add how close each
+follower's centre comes to the leader's and the leader's top speed over the window: a
+follower that pushes the leader shows as a leader faster than it swims alone); ``wins``
 says, per (layout, plant, form), whether the first controller has the lowest RMSE with mean
 distance <= ``max_distance`` (0.6 m). ``--plant-arg`` sets a model knob of the MuJoCo plants
 (:class:`fishmj.mjcf.Knobs`, e.g. ``fish_contacts=off``); the analytic plant has none.

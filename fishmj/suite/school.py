@@ -20,7 +20,7 @@ import numpy as np
 from dm_control.utils import containers
 
 from fishmj import metrics
-from fishmj.controllers import Controller, make_controller
+from fishmj.controllers import Controller, controller_from_spec
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import Eq1Form, follower_targets, target_error
@@ -67,7 +67,7 @@ class School(TargetTask):
             raise InputError(f"eq1_form={eq1_form!r}: expected 'rigid' or 'printed'")
         self.eq1_form = eq1_form
         if isinstance(leader_controller, str):
-            leader_controller = make_controller(leader_controller, role="leader")
+            leader_controller = controller_from_spec(leader_controller, role="leader")
         self.leader_controller = leader_controller
         roles = ["leader"] + ["follower"] * self.n_followers
         if leader_controller is None:
