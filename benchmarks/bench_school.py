@@ -1,7 +1,8 @@
 """Cost of one 0.1 s control period of a whole school on the ``mujoco`` plant: 8 and 64 fish.
 
 A LOS leader on the Sec. 4.2.3 square and n - 1 NMPC followers (``--followers pddpg``: the
-shipped PDDPG follower policy; ``nmpc,pddpg`` both, one row each) holding eq-1 slots of a
+shipped PDDPG follower policy; any controller spec, e.g. ``pddpg+lead=0``; ``nmpc,pddpg`` both,
+one row each) holding eq-1 slots of a
 lattice behind it (rows 0.7 m apart, columns 0.35 m, 8 fish a row), all in one process:
 each period the followers' solves (``ControllerGroup``, one warm-started solve per fish) and
 one plant step (contacts and, with ``--wake``, the wake included). Medians and p95 of wall
@@ -22,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fishmj.controllers import make_controller
+from fishmj.controllers import controller_from_spec, make_controller
 from fishmj.controllers.multi import ControllerGroup
 from fishmj.geometry import follower_targets
 from fishmj.paper import paper
@@ -47,7 +48,7 @@ def school_period(n: int, steps: int, wake: bool, follower: str = "nmpc") -> dic
     sq = paper()["scenarios"]["square_school"]
     waypoints = np.array(sq["leader_waypoints"])
     leader = make_controller("los", role="leader")
-    followers = ControllerGroup.of(follower, n - 1)
+    followers = ControllerGroup([controller_from_spec(follower) for _ in range(n - 1)])
     d_f, phi_f = lattice(n - 1)
     plant = make_plant("mujoco", n_fish=n, **({"wake": "on"} if wake else {}))
     lead = np.array([2.0, 2.0, 0.0, 0.2, 0.0, 0.0])
