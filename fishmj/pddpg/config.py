@@ -95,6 +95,10 @@ class TrainConfig:
     # rewards keeping that distance, r1 = -k1 |d_sg - keep_distance| / d_max (a follower that
     # trails its moving eq (1) point a little points at it steadily; see docs/choices.md).
     keep_distance: float = 0.0
+    # Follow episodes (ours): each step costs clearance_penalty times how far the follower's and
+    # the leader's bodies reach into each other (fishmj/pddpg/clearance.py; 0: off, the paper),
+    # so a follower can learn to swim round its leader rather than into it.
+    clearance_penalty: float = 0.0
     # What the networks see: "paper" = eq (9)'s (d~, phi~); "target_velocity" (ours) adds the
     # target's body-frame velocity (finite differences of the targets, the same at test time;
     # fishmj/pddpg/observation.py), so a follower can match a moving point's speed;
@@ -155,6 +159,9 @@ class TrainConfig:
             and 0 < self.leader_thrust_scale[0] <= self.leader_thrust_scale[1] <= 1,
             "leader_in_plant": not self.leader_in_plant or self.task == "follow",
             "keep_distance": math.isfinite(self.keep_distance) and self.keep_distance >= 0,
+            "clearance_penalty": math.isfinite(self.clearance_penalty)
+            and self.clearance_penalty >= 0
+            and (self.clearance_penalty == 0 or self.task == "follow"),
             "observation": self.observation in OBSERVATIONS
             and (self.observation != "leader" or self.task == "follow"),
             "predict_target": self.predict_target in PREDICT_TARGETS,

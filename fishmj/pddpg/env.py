@@ -174,6 +174,8 @@ class FixPointEnv:
         else:
             rew = reward(next_obs, obs[:, 1], d_offset=self.d_offset)
             real_rew = reward(real_next_obs, obs[:, 1], d_offset=self.d_offset)
+        penalty = self._clearance_cost(s_next)  # of the step taken, the real and the predicted
+        rew, real_rew = rew - penalty, real_rew - penalty
         out = {
             "obs": obs,
             "act": np.asarray(net_action, float),
@@ -189,6 +191,10 @@ class FixPointEnv:
         for k in np.flatnonzero(ended):
             self.reset_slot(k)
         return out
+
+    def _clearance_cost(self, states: np.ndarray) -> np.ndarray | float:
+        """Per-slot cost of fish ``states`` (K, 6) touching other fish (fix-point: none)."""
+        return 0.0
 
     def _time_reward(self, d_t: np.ndarray, s_next: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """``reward="time"`` (module docstring) of transitions from distance ``d_t`` to

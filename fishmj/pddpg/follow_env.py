@@ -25,6 +25,7 @@ from fishmj.controllers import make_controller
 from fishmj.dynamics import rk4_step
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import follower_targets
+from fishmj.pddpg.clearance import overlap
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv
 from fishmj.pddpg.observation import TargetVelocity
@@ -84,6 +85,12 @@ class FollowEnv(FixPointEnv):
 
     def leader_states(self) -> np.ndarray:
         return self.leaders
+
+    def _clearance_cost(self, states: np.ndarray) -> np.ndarray | float:
+        """``clearance_penalty`` times how far each follower and its leader reach into each
+        other (:func:`fishmj.pddpg.clearance.overlap`), the leaders where they are now."""
+        c = self.cfg.clearance_penalty
+        return c * overlap(states, self.leaders) if c else 0.0
 
     def _eq1(self, k: int) -> np.ndarray:
         m = self.missions[k]
