@@ -59,7 +59,8 @@ def print_comparison(result: dict) -> None:
     )
     for f in result["followers"]:
         c = f["controller"]
-        key = spec_name(c) if spec_name(c) in ("pddpg", "nmpc") else None
+        name = spec_name(c)
+        key = name if name in ("pddpg", "nmpc") else None
         paper_vals = (
             [
                 ref[f"square_follower_path_{key}"],

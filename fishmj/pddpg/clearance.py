@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 BODY_HALF = (0.30, 0.07)  # m, the collision ellipsoid's semi-axes in the plane
-MARGIN = 0.05  # m added to both semi-axes
+MARGIN = 0.05  # m of clearance between the bodies that still costs nothing
 AXIS_SAMPLES = np.linspace(-1.0, 1.0, 5)  # points of a body's axis, in half-lengths
 
 

@@ -158,7 +158,7 @@ def lead_distance(
     near, full = LEAD_RAMP_M
     d_now = np.hypot(targets[..., 0] - pose[..., 0], targets[..., 1] - pose[..., 1])
     share = np.clip((d_now - near) / (full - near), 0.0, 1.0)
-    ahead = targets + np.asarray(target_vel, float) * (share * periods * dt)[..., None]
+    ahead = predicted_target(targets, target_vel, (share * periods)[..., None], "velocity", dt)
     out = np.array(obs, float)  # d~ as eq (9) (normalised_state), without the bearing's work
     out[..., 0] = K1 * np.hypot(ahead[..., 0] - pose[..., 0], ahead[..., 1] - pose[..., 1]) / d_max
     return out
