@@ -1,12 +1,18 @@
 """The leader-speed study (steps to a fix-point per leader) on real episodes and its CLI."""
 
 import json
+import math
 
 import numpy as np
+import pytest
 
+from fishmj import suite
+from fishmj.controllers import make_controller
+from fishmj.plants import make_plant
+from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.studies.leader_speed import CEILING
 from fishmj.studies.leader_speed import main as leader_main
-from fishmj.studies.min_time import reaches
+from fishmj.studies.min_time import arrival_time, reaches, search_fewest_steps
 
 
 def test_leader_speed_counts_steps_to_the_fix_point(capsys):
@@ -51,8 +57,23 @@ def test_ceiling_is_a_min_time_ocp_no_slower_than_the_fastest_leader(capsys):
     for task in ("fish/cruise_paper", "fish/cruise"):
         los, ocp = by[(task, "los")], by[(task, CEILING)]
         assert ocp["successes"] == 1 and 0 < ocp["mean_steps"] <= los["mean_steps"]
-    assert leader_main(["--leaders", "los", "--seeds", "1", "--ceiling"]) == 2  # mujoco: refused
-    assert "analytic model" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("plant", ["analytic", "mujoco"])
+def test_cem_search_finds_a_run_the_plant_allows_no_later_than_its_warm_start(plant):
+    env = suite.load("fish", "cruise", task_kwargs={"plant": plant, "random": 3})
+    ep = run_episode(env, ControllerPolicy(env.task, ["los"], seed=3))
+    start, target, limit = ep.states[0, 0], ep.targets[0, 0], len(ep.rewards) + 10
+    los, sim = make_controller("los", role="leader"), make_plant(plant)
+    warm = arrival_time(sim, start, ep.actions[:20, 0], target, 0.3, los, limit)
+    assert len(ep.rewards) - 1 < warm <= len(ep.rewards)  # the episode again: the plant replays
+    steps, prefix = search_fewest_steps(
+        sim, start, ep.actions[:20, 0], target, 0.3, los, limit, iterations=2, samples=6
+    )
+    assert steps <= len(ep.rewards) and prefix.shape == (20, 2)
+    assert np.all(prefix >= los.low) and np.all(prefix <= los.high)
+    assert math.ceil(arrival_time(sim, start, prefix, target, 0.3, los, limit)) == steps
+    assert arrival_time(sim, start, prefix, target, 0.3, los, steps - 1) > steps - 1  # not sooner
 
 
 def test_min_time_ocp_refuses_what_the_bounds_cannot_reach():

@@ -7,9 +7,11 @@ A leader spec is a controller name or ``pddpg:PATH`` (a policy file). Each task 
 episodes (seed = start jitter / fix-point draw) on ``--plant``; a leader that does not reach the
 target within the task's time limit counts the limit's steps (and shows in ``successes``). Why
 it exists: the suite's score pays reaching sooner, and this is where the shipped PDDPG leader
-loses to NMPC and LOS (``policies/README.md``). ``--ceiling`` (analytic plant only) adds, per
-episode, the fewest steps a minimum-time OCP finds from the fastest leader's own trajectory
-(``fishmj.studies.min_time``): how much faster any controller could be.
+loses to NMPC and LOS (``policies/README.md``). ``--ceiling`` adds, per
+episode, the fewest steps a minimum-time search finds from the fastest leader's own trajectory
+(``fishmj.studies.min_time``): how much faster any controller could be. On the analytic plant it
+is IPOPT's minimum-time OCP; on any other plant the cross-entropy method over the first 3 s of
+actions (LOS steering after them) rolled out in that plant.
 """
 
 from __future__ import annotations
@@ -21,15 +23,18 @@ import sys
 import numpy as np
 
 from fishmj import suite
-from fishmj.controllers import controller_from_spec
+from fishmj.controllers import controller_from_spec, make_controller
 from fishmj.errors import InputError
+from fishmj.plants import make_plant
 from fishmj.runner import ControllerPolicy, Episode, run_episode
-from fishmj.studies.min_time import fewest_steps
+from fishmj.studies.min_time import fewest_steps, search_fewest_steps
 
 TASKS = ("cruise_paper", "cruise")
 
 
-CEILING = "min-time OCP"  # the leader name of --ceiling's rows
+CEILING = "min-time OCP"  # the leader name of --ceiling's rows on the analytic plant
+SEARCH = "min-time CEM"  # ... and on any other plant
+PREFIX = 30  # periods the CEM search sets open loop (the turn and the speed-up), then LOS steers
 
 
 def leader_speed(
@@ -40,10 +45,10 @@ def leader_speed(
     first_seed: int = 0,
 ) -> list[dict]:
     """One row per (task, leader): mean steps to success, per-seed steps, successes, thrust;
-    with ``ceiling`` (analytic plant) a last row per task of the min-time OCP's steps. Seeds
-    run from ``first_seed`` (another range: held-out episodes to choose a policy on)."""
-    if ceiling and plant != "analytic":
-        raise InputError(f"ceiling: the min-time OCP is the analytic model's; plant={plant!r}")
+    with ``ceiling`` a last row per task of the min-time search's steps (the analytic plant:
+    the OCP, ``CEILING``; another: the cross-entropy search over the first ``PREFIX`` periods,
+    LOS steering after them, or the fastest episode itself where that is sooner, ``SEARCH``).
+    Seeds run from ``first_seed`` (another range: held-out episodes to choose a policy on)."""
     rows = []
     # built once: every episode resets its controller
     controllers = {spec: controller_from_spec(spec, role="leader") for spec in leaders}
@@ -73,20 +78,40 @@ def leader_speed(
                 }
             )
         if ceiling:
-            rows.append(_ceiling_row(task, fastest, env.task.success_distance))
+            rows.append(_ceiling_row(task, fastest, env.task.success_distance, plant))
     return rows
 
 
-def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float) -> dict:
-    """The min-time OCP's steps per seed, warm-started from that seed's fastest episode."""
-    steps = [
-        fewest_steps(ep.states[:, 0], ep.actions[:, 0], ep.targets[0, 0], radius)
-        for _, ep in sorted(fastest.items())
-    ]
+def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float, plant: str) -> dict:
+    """The min-time search's steps per seed, warm-started from that seed's fastest episode:
+    IPOPT's OCP on the analytic plant, the cross-entropy search in any other plant."""
+    episodes = [ep for _, ep in sorted(fastest.items())]
+    if plant == "analytic":
+        steps = [
+            fewest_steps(ep.states[:, 0], ep.actions[:, 0], ep.targets[0, 0], radius)
+            for ep in episodes
+        ]
+    else:
+        sim, los = make_plant(plant), make_controller("los", role="leader")
+        steps = [
+            min(
+                len(ep.rewards),
+                search_fewest_steps(
+                    sim,
+                    ep.states[0, 0],
+                    ep.actions[:PREFIX, 0],
+                    ep.targets[0, 0],
+                    radius,
+                    los,
+                    limit=len(ep.rewards) + PREFIX,
+                )[0],
+            )
+            for ep in episodes
+        ]
     return {
         "task": f"fish/{task}",
-        "leader": CEILING,
-        "plant": "analytic",
+        "leader": CEILING if plant == "analytic" else SEARCH,
+        "plant": plant,
         "mean_steps": float(np.mean(steps)) if steps else None,
         "steps": steps,
         "successes": len(steps),
@@ -97,7 +122,7 @@ def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float) -> dict:
 def fastest(rows: list[dict]) -> str | None:
     """The leader with the fewest steps summed over the tasks among those reaching every
     target (None if none does): the one to ship when the rows are held-out episodes."""
-    leaders = [r["leader"] for r in rows if r["leader"] != CEILING]
+    leaders = [r["leader"] for r in rows if r["leader"] not in (CEILING, SEARCH)]
     ok = [
         spec
         for spec in dict.fromkeys(leaders)
@@ -121,7 +146,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--first-seed", type=int, default=0, help="seeds run from this one")
     p.add_argument("--plant", default="mujoco")
     p.add_argument(
-        "--ceiling", action="store_true", help="add the min-time OCP's steps (analytic plant)"
+        "--ceiling",
+        action="store_true",
+        help="add the fewest steps a min-time search finds (analytic: IPOPT's OCP; else CEM)",
     )
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)

@@ -10,15 +10,24 @@ IPOPT solves it warm-started from a recorded trajectory (a controller's own epis
 N periods); N goes down one at a time from that episode's length until a solve fails. The
 answer is the fewest steps IPOPT found a trajectory for: a local solver, so a bound from above on
 the true minimum, and a measured one (the caller names the warm start).
+
+A plant without a CasADi model (``mujoco``) gets :func:`search_fewest_steps` instead: the
+cross-entropy method over the first periods' actions (open loop, warm-started from a recorded
+episode's), a controller steering after them (the LOS autopilot in the leader-speed study),
+rolled out in that plant. Any run it finds is a run the plant allows, so its fewest steps are
+again a measured bound from above on the minimum.
 """
 
 from __future__ import annotations
 
+import math
+
 import casadi as ca
 import numpy as np
 
-from fishmj.controllers.base import Role, action_bounds
+from fishmj.controllers.base import Controller, Role, action_bounds
 from fishmj.dynamics import CONTROL_PERIOD, rk4_step
+from fishmj.plants import Plant
 
 
 def reaches(
@@ -69,3 +78,74 @@ def fewest_steps(
     while n > 1 and reaches(n - 1, warm_states, warm_actions, target, radius, role):
         n -= 1
     return n
+
+
+def arrival_time(
+    plant: Plant,
+    start: np.ndarray,
+    prefix: np.ndarray,
+    target: np.ndarray,
+    radius: float,
+    tail: Controller,
+    limit: int,
+) -> float:
+    """Periods until ``plant``, reset to ``start`` (6,), driven by the actions ``prefix`` (H, 2)
+    and then by ``tail``, first lies within ``radius`` of ``target``, interpolated within the
+    arrival period (k - 1 plus the share of that period's approach it needed, so that of two
+    runs arriving in the same period the one nearer to arriving a period sooner ranks first);
+    ``limit`` plus the closest distance's excess when it does not arrive within ``limit``."""
+    state = np.asarray(start, dtype=float)
+    d_prev = closest = float(np.hypot(*(state[:2] - target)))
+    if d_prev < radius:
+        return 0.0
+    plant.reset(state[None])
+    tail.reset()
+    for k in range(1, limit + 1):
+        a = prefix[k - 1] if k <= len(prefix) else tail.act(state, target)
+        state = plant.step(np.asarray(a)[None])[0]
+        d = float(np.hypot(*(state[:2] - target)))
+        if d < radius:
+            return k - 1 + (d_prev - radius) / (d_prev - d)
+        closest, d_prev = min(closest, d), d
+    return limit + closest - radius
+
+
+def search_fewest_steps(
+    plant: Plant,
+    start: np.ndarray,
+    warm_prefix: np.ndarray,
+    target: np.ndarray,
+    radius: float,
+    tail: Controller,
+    limit: int,
+    iterations: int = 40,
+    samples: int = 64,
+    elites: int = 8,
+    sigma: float = 0.25,
+    seed: int = 0,
+) -> tuple[int, np.ndarray]:
+    """The fewest periods (and the prefix giving them) the cross-entropy method finds taking
+    ``plant`` from ``start`` to within ``radius`` of ``target`` with an open-loop prefix of
+    actions and then ``tail`` steering (:func:`arrival_time`). Each iteration draws ``samples``
+    prefixes within ``tail``'s role's bounds around a mean (first ``warm_prefix``) with a
+    per-entry std (first ``sigma`` times the bounds' range); the ``elites`` earliest arrivals set
+    the next mean and std, and the best prefix so far is always among the draws, so the answer
+    is never later than the warm prefix's."""
+    low, high = tail.low, tail.high
+    rng = np.random.default_rng(seed)
+    mean = np.clip(np.asarray(warm_prefix, dtype=float), low, high)
+    std = np.broadcast_to(sigma * (high - low), mean.shape).copy()
+    best = mean.copy()
+    best_time = arrival_time(plant, start, best, target, radius, tail, limit)
+    for _ in range(iterations):
+        draws = np.clip(mean + std * rng.standard_normal((samples, *mean.shape)), low, high)
+        draws[0] = best
+        times = np.array(
+            [arrival_time(plant, start, a, target, radius, tail, limit) for a in draws]
+        )
+        order = np.argsort(times)
+        if times[order[0]] < best_time:
+            best, best_time = draws[order[0]].copy(), float(times[order[0]])
+        top = draws[order[:elites]]
+        mean, std = top.mean(0), top.std(0) + 1e-3
+    return math.ceil(best_time), best
