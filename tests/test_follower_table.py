@@ -116,8 +116,9 @@ def test_first_seed_picks_the_episodes_seeds(capsys):
 
 
 def test_contact_figures_read_the_metric_window_only():
-    """Closest centre distance per follower and the leader's top surge speed, both over
-    t in [10, 20] s: a close pass or a fast leader outside the window does not count."""
+    """Closest centre distance per follower and the leader's top and slowest surge speed, all
+    over t in [10, 20] s: a close pass or a fast or stopped leader outside the window does not
+    count."""
     from fishmj.runner import Episode
     from fishmj.studies.follower_table import contact_figures
 
@@ -128,6 +129,8 @@ def test_contact_figures_read_the_metric_window_only():
     states[t < 5, 1, 0], states[t < 5, 0, 3] = 0.1, 0.9  # outside the window
     states[np.isclose(t, 15.0), 2, 1] = -0.25
     states[np.isclose(t, 12.0), 0, 3] = 0.42
+    states[np.isclose(t, 18.0), 0, 3] = 0.05
+    states[np.isclose(t, 21.0), 0, 3] = -0.2  # after the window
     ep = Episode(
         t,
         states,
@@ -136,7 +139,9 @@ def test_contact_figures_read_the_metric_window_only():
         np.zeros(len(t) - 1),
         True,
     )
-    closest, top = contact_figures(ep)
+    closest, top, slowest = contact_figures(ep)
     assert np.allclose(closest, [0.8, 0.25]) and top == pytest.approx(0.42)
+    assert slowest == pytest.approx(0.05)
     short = Episode(t[:50], states[:50], ep.targets[:50], ep.actions[:49], ep.rewards[:49], True)
-    assert np.all(np.isnan(contact_figures(short)[0])) and np.isnan(contact_figures(short)[1])
+    near, top, slowest = contact_figures(short)
+    assert np.all(np.isnan(near)) and np.isnan(top) and np.isnan(slowest)

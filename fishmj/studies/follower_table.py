@@ -11,8 +11,9 @@ driven by that controller and the leader by ``--leader`` (default ``pddpg``, the
 leader). A follower spec is a controller name or ``pddpg[:PATH][+lead=K]`` (a policy file;
 the distance lead in control periods, ``controller_from_spec``). Figures are means over
 seeds and over the layout's followers (the progress lines and the JSON add how close each
-follower's centre comes to the leader's and the leader's top speed over the window: a
-follower that pushes the leader shows as a leader faster than it swims alone); ``wins``
+follower's centre comes to the leader's and the leader's slowest and top surge speed over the
+window: a follower that pushes the leader shows as a leader faster than it swims alone, one that
+blocks it as a leader that all but stops); ``wins``
 says, per (layout, plant, form), whether the first controller has the lowest RMSE with mean
 distance <= ``max_distance`` (0.6 m). ``--plant-arg`` sets a model knob of the MuJoCo plants
 (:class:`fishmj.mjcf.Knobs`, e.g. ``fish_contacts=off``); the analytic plant has none.
@@ -42,16 +43,20 @@ FORMS = ("rigid", "printed")
 CONTROLLERS = ("pddpg", "nmpc", "los")
 
 
-def contact_figures(episode) -> tuple[list[float], float]:
+def contact_figures(episode) -> tuple[list[float], float, float]:
     """How close each follower's centre comes to the leader's over t in [10, 20] s (m), and
-    the leader's top surge speed there (m/s): above what it swims alone, a follower pushes it.
-    NaN for an episode shorter than the window, as the task's own figures."""
+    the leader's top and slowest surge speed there (m/s): above what it swims alone, a
+    follower pushes it; near zero, a follower blocks it. NaN for an episode shorter than the
+    window, as the task's own figures."""
     if episode.t[-1] < SQUARE_WINDOW_S[1]:
-        return [float("nan")] * (episode.states.shape[1] - 1), float("nan")
+        return [float("nan")] * (episode.states.shape[1] - 1), float("nan"), float("nan")
     w = metrics.window(episode.t, *SQUARE_WINDOW_S)
     rel = episode.states[w, 1:, :2] - episode.states[w, :1, :2]
-    return np.hypot(rel[..., 0], rel[..., 1]).min(axis=0).tolist(), float(
-        episode.states[w, 0, 3].max()
+    surge = episode.states[w, 0, 3]
+    return (
+        np.hypot(rel[..., 0], rel[..., 1]).min(axis=0).tolist(),
+        float(surge.max()),
+        float(surge.min()),
     )
 
 
@@ -59,14 +64,15 @@ def follower_figures(episodes: list[dict], follower: str, leader: str) -> dict[s
     """phi_sg RMSE / MAE (deg) and mean distance (m) over t in [10, 20] s of every follower in
     the school episodes ``episodes`` (``task_kwargs`` of ``school/square``, each with its
     ``random`` seed; a ``layout`` in them replaces the square), every follower driven by
-    ``follower`` and the leader by ``leader``; and :func:`contact_figures` (the leader's top
-    speed once per follower)."""
+    ``follower`` and the leader by ``leader``; and :func:`contact_figures` (the leader's
+    speeds once per follower)."""
     figures: dict[str, list[float]] = {
         "phi_rmse_deg": [],
         "phi_mae_deg": [],
         "mean_distance_m": [],
         "closest_to_leader_m": [],
         "leader_top_speed_m_s": [],
+        "leader_slowest_speed_m_s": [],
     }
     followers: list[Controller] = []  # built once; every episode resets them
     lead = controller_from_spec(leader, "leader")
@@ -79,9 +85,13 @@ def follower_figures(episodes: list[dict], follower: str, leader: str) -> dict[s
         names = [leader] + [follower] * (n - 1)
         policy = ControllerPolicy(env.task, ctrls, seed=kwargs["random"], names=names)
         episode = run_episode(env, policy)
-        closest, top = contact_figures(episode)
+        closest, top, slowest = contact_figures(episode)
         for f, near in zip(episode_metrics(env.task, episode)["followers"], closest):
-            f |= {"closest_to_leader_m": near, "leader_top_speed_m_s": top}
+            f |= {
+                "closest_to_leader_m": near,
+                "leader_top_speed_m_s": top,
+                "leader_slowest_speed_m_s": slowest,
+            }
             for key, values in figures.items():
                 values.append(f[key])
     return figures
@@ -166,7 +176,8 @@ def follower_table(
                             f"{layout:8s} {plant:8s} {form:7s} {f:40s} "
                             f"{c['phi_rmse_deg']:6.1f} {c['phi_mae_deg']:6.1f} "
                             f"{c['mean_distance_m']:5.2f}  closest {c['closest_to_leader_m']:.2f} m"
-                            f", leader top {c['leader_top_speed_m_s']:.3f} m/s"
+                            f", leader {c['leader_slowest_speed_m_s']:.3f}"
+                            f"-{c['leader_top_speed_m_s']:.3f} m/s"
                             f"  ({time.perf_counter() - t0:.0f} s)",
                             file=sys.stderr,
                         )
