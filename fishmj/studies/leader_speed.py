@@ -21,6 +21,7 @@ import json
 import sys
 
 import numpy as np
+from tqdm import tqdm
 
 from fishmj import suite
 from fishmj.controllers import controller_from_spec, make_controller
@@ -106,7 +107,7 @@ def _ceiling_row(task: str, fastest: dict[int, Episode], radius: float, plant: s
                     limit=len(ep.rewards) + PREFIX,
                 )[0],
             )
-            for ep in episodes
+            for ep in tqdm(episodes, desc=f"fish/{task} min-time CEM", unit="ep", file=sys.stderr)
         ]
     return {
         "task": f"fish/{task}",
