@@ -26,7 +26,7 @@ import numpy as np
 
 from fishmj.dynamics import CONTROL_PERIOD, derivative, rk4_step
 from fishmj.errors import InputError
-from fishmj.features import K1, normalised_state
+from fishmj.features import normalised_state
 from fishmj.geometry import target_error
 from fishmj.params import TABLE1, FishParams
 
@@ -153,14 +153,11 @@ def lead_distance(
     ``LEAD_RAMP_M[1]``, linear between), its phi~ and the rest unchanged: a follower that has
     fallen behind a moving point thrusts for where it will be and steers for where it is (the
     controller's ``distance_lead``)."""
-    pose = np.asarray(states, float)
-    targets = np.asarray(targets, float)
     near, full = LEAD_RAMP_M
-    d_now = np.hypot(targets[..., 0] - pose[..., 0], targets[..., 1] - pose[..., 1])
-    share = np.clip((d_now - near) / (full - near), 0.0, 1.0)
+    share = np.clip((target_error(states, targets)[0] - near) / (full - near), 0.0, 1.0)
     ahead = predicted_target(targets, target_vel, (share * periods)[..., None], "velocity", dt)
-    out = np.array(obs, float)  # d~ as eq (9) (normalised_state), without the bearing's work
-    out[..., 0] = K1 * np.hypot(ahead[..., 0] - pose[..., 0], ahead[..., 1] - pose[..., 1]) / d_max
+    out = np.array(obs, float)
+    out[..., 0] = normalised_state(*target_error(states, ahead), d_max)[..., 0]
     return out
 
 
