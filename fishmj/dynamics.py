@@ -137,8 +137,9 @@ def derivative(state: Any, action: Any, params: FishParams = TABLE1) -> Any:
 
 
 def _stage(s: Components, k: Components, c: float) -> Components:
-    """The RK4 stage state ``s + c k``; (x, y) kept, since :func:`_rhs` ignores them."""
-    return s[:2] + tuple(si + c * ki for si, ki in zip(s[2:], k[2:]))
+    """The RK4 stage state ``s + c k``; (x, y) kept, since :func:`_rhs` ignores them (written
+    out: a generator costs a third of a one-fish step)."""
+    return (s[0], s[1], s[2] + c * k[2], s[3] + c * k[3], s[4] + c * k[4], s[5] + c * k[5])
 
 
 def _rk4(
@@ -150,9 +151,12 @@ def _rk4(
         k2 = _rhs(_stage(s, k1, 0.5 * h), a, p, sincos)
         k3 = _rhs(_stage(s, k2, 0.5 * h), a, p, sincos)
         k4 = _rhs(_stage(s, k3, h), a, p, sincos)
-        s = tuple(
-            si + (h / 6.0) * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
-            for si, q1, q2, q3, q4 in zip(s, k1, k2, k3, k4)
+        w = h / 6.0
+        s = tuple(  # a list, not a generator: ~10 % of a float step
+            [
+                si + w * (q1 + 2.0 * q2 + 2.0 * q3 + q4)
+                for si, q1, q2, q3, q4 in zip(s, k1, k2, k3, k4)
+            ]
         )
     return s
 
@@ -227,7 +231,7 @@ def _rk4_stacked(
 
 
 # Below this many fish, a loop of the float path beats numpy's per-call overhead (measured by
-# benchmarks/bench_model.py: ~7 us per fish against ~95 us per call at batch 1).
+# benchmarks/bench_model.py: ~5 us per fish against ~95 us per call at batch 1).
 SMALL_BATCH = 8
 
 
@@ -241,8 +245,23 @@ def rk4_step(
     """Advance ``state`` by ``dt`` with ``substeps`` classical RK4 steps, ``action`` held (ZOH)."""
     if substeps < 1:
         raise InputError(f"substeps={substeps}: expected an integer >= 1")
+    return _advance(state, action, params, dt / substeps, substeps)
+
+
+def rk4_hold(
+    state: Any, action: Any, periods: int, params: FishParams = TABLE1, dt: float = CONTROL_PERIOD
+) -> Any:
+    """``periods`` successive :func:`rk4_step` calls (one RK4 step of ``dt`` each) with
+    ``action`` held, in one dispatch: the same numbers, for the N_p-step predictor that runs
+    every control period (eq 11); ``periods = 0`` returns ``state``."""
+    if periods < 0:
+        raise InputError(f"periods={periods}: expected an integer >= 0")
+    return state if periods == 0 else _advance(state, action, params, dt, periods)
+
+
+def _advance(state: Any, action: Any, params: FishParams, h: float, substeps: int) -> Any:
+    """``substeps`` RK4 steps of size ``h`` in the input's array library."""
     be, state, action = _backend(state, action)
-    h = dt / substeps
     if be is not _NUMPY:
         return be.pack(_rk4(be.unpack(state), be.unpack(action), params, h, substeps, be.sincos))
     if (

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import torch
 
-from fishmj.dynamics import derivative, kinetic_energy, rk4_step, rollout
+from fishmj.dynamics import derivative, kinetic_energy, rk4_hold, rk4_step, rollout
 from fishmj.errors import InputError
 from fishmj.params import TABLE1, FishParams
 
@@ -89,6 +89,31 @@ def test_batched_equals_looped_with_leading_dims():
     # broadcasting one action over many fish
     one = rk4_step(states, actions[0])
     np.testing.assert_allclose(one[5], rk4_step(states[5], actions[0]), atol=1e-14)
+
+
+@pytest.mark.parametrize("batch", [None, 3, 40])  # one fish (float path), small, stacked
+def test_rk4_hold_is_repeated_steps_bit_for_bit(batch):
+    """The predictor's one-dispatch rollout gives exactly the numbers of n ``rk4_step`` calls,
+    in numpy (every path), torch and CasADi; 0 periods is the state itself."""
+    states, actions = _random_pairs(batch or 1)
+    if batch is None:
+        states, actions = states[0], actions[0]
+    looped = states
+    for _ in range(5):
+        looped = rk4_step(looped, actions)
+    assert np.array_equal(rk4_hold(states, actions, 5), looped)
+    t_looped = torch.tensor(states)
+    for _ in range(5):
+        t_looped = rk4_step(t_looped, torch.tensor(actions))
+    assert torch.equal(rk4_hold(torch.tensor(states), torch.tensor(actions), 5), t_looped)
+    sx, ax = ca.SX.sym("s", 6), ca.SX.sym("a", 2)
+    held = ca.Function("h", [sx, ax], [rk4_hold(sx, ax, 3)])
+    steps = ca.Function("r", [sx, ax], [rk4_step(rk4_step(rk4_step(sx, ax), ax), ax)])
+    s0, a0 = np.atleast_2d(states)[0], np.atleast_2d(actions)[0]
+    assert np.array_equal(np.array(held(s0, a0)), np.array(steps(s0, a0)))
+    assert rk4_hold(states, actions, 0) is states
+    with pytest.raises(InputError, match="periods"):
+        rk4_hold(states, actions, -1)
 
 
 @pytest.mark.parametrize("name", ["m11", "m22", "m33", "d11", "d22", "d33"])

@@ -203,3 +203,22 @@ def test_time_reward_by_hand_on_the_predicted_state():
 def test_time_reward_is_for_fixpoint_episodes_only():
     with pytest.raises(InputError, match="reward"):
         TrainConfig(reward="time", task="follow")
+
+
+def test_each_plant_state_is_observed_once():
+    """A training step observes each slot's plant once, after its step (the first observation
+    once more): the action is chosen on the observation its transition stores; a plant moved
+    from outside is observed anew."""
+    gens = [torch.Generator().manual_seed(s) for s in (0, 1)]
+    env = FixPointEnv(TrainConfig(seeds=[0, 1], plant="mujoco"), gens)
+    calls = []
+    for plant in env.plants:
+        observe = plant.observe
+        plant.observe = lambda observe=observe: calls.append(1) or observe()
+    for step in range(1, 4):
+        obs = env.obs()
+        tr = env.step(np.zeros((2, 2)))
+        assert np.array_equal(tr["obs"], obs)
+        assert len(calls) == 2 + 2 * step
+    env.plants[0].reset(np.array([4.0, 4.0, 0.0, 0.0, 0.0, 0.0]))
+    assert np.array_equal(env.states()[0, :2], [4.0, 4.0])

@@ -82,6 +82,7 @@ class FixPointEnv:
         self.d_max = np.ones(self.k)
         self.t = np.zeros(self.k, dtype=np.int64)
         self.yaw_threshold = math.radians(cfg.yaw_rate_threshold_deg_s)
+        self._seen: tuple[tuple[int, ...], np.ndarray] | None = None  # (plant revisions, states)
         for k in range(self.k):
             self.reset_slot(k)
 
@@ -98,8 +99,13 @@ class FixPointEnv:
         self.t[k] = 0
 
     def states(self) -> np.ndarray:
-        """Observed full states of the agents (K, 6)."""
-        return np.concatenate([p.observe()[-1:] for p in self.plants])
+        """Observed full states of the agents (K, 6): each plant state is observed once, so the
+        action is chosen on the observation its transition stores (a noisy plant's too) and a
+        step reads each plant twice, not four times."""
+        revisions = tuple(p.revision for p in self.plants)
+        if self._seen is None or self._seen[0] != revisions:
+            self._seen = revisions, np.concatenate([p.observe()[-1:] for p in self.plants])
+        return self._seen[1].copy()
 
     def _plant_actions(self, k: int, tau: np.ndarray) -> np.ndarray:
         """Slot k's plant actions (n_fish, 2) with the agent acting ``tau`` (2,)."""

@@ -4,7 +4,7 @@
 * the action is the tanh output in [-1, 1]^2 scaled to ``(tau_u, tau_r)`` with the bilateral
   thrust correction of Sec. 3.1.2 (leader: ``3 a0 + 3`` in 0-6 N, follower: ``4 a0 + 4`` in
   0-8 N; moment ``6 a1`` N m);
-* the predictor is the analytic model (eqs 2-7, ``fishmj.dynamics.rk4_step``) run N_p control
+* the predictor is the analytic model (eqs 2-7, ``fishmj.dynamics.rk4_hold``) run N_p control
   periods from the plant's full state with the action held (eq 11), whatever plant acts.
 
 Observations are named (``TrainConfig.observation``, a policy's ``observation`` meta): ``paper``
@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fishmj.dynamics import CONTROL_PERIOD, derivative, rk4_step
+from fishmj.dynamics import CONTROL_PERIOD, derivative, rk4_hold
 from fishmj.errors import InputError
 from fishmj.features import normalised_state
 from fishmj.geometry import target_error
@@ -195,6 +195,4 @@ def predict(
     dt: float = CONTROL_PERIOD,
 ) -> np.ndarray:
     """Analytic-model state after ``n_steps`` control periods with ``torques`` held (eq 11)."""
-    for _ in range(n_steps):
-        state = rk4_step(state, torques, params, dt)
-    return state
+    return rk4_hold(state, torques, n_steps, params, dt)

@@ -28,12 +28,14 @@ class Plant(ABC):
         self.n_fish = int(n_fish)
         self.dt = float(dt)
         self.steps = 0
+        self.revision = 0  # counts resets and steps: a cached state is current while it holds
 
     def reset(self, states: np.ndarray | None = None) -> np.ndarray:
         """Place every fish at ``states`` ((n_fish, 6) or (6,) for one fish; zeros if None)."""
         states = self._check("states", states, STATE_DIM, default=0.0)
         self.steps = 0
         self._reset(states)
+        self.revision += 1
         return self.state
 
     def step(self, actions: np.ndarray) -> np.ndarray:
@@ -41,6 +43,7 @@ class Plant(ABC):
         actions = self._check("actions", actions, ACTION_DIM)
         self._step(actions)
         self.steps += 1
+        self.revision += 1
         return self.state
 
     @property
