@@ -105,3 +105,21 @@ def test_actor_acts_in_float64_with_the_files_float32_weights():
             if i < len(stored) - 2:
                 x = np.maximum(x, 0.0)
         assert np.array_equal(ctrl.network_action(obs), np.tanh(x))
+
+
+def test_controllers_of_one_file_share_its_read_only_layers(tmp_path):
+    """Controllers of the same policy file share one read-only float64 copy of its layers (one
+    in cache for a school or a trainer's leaders); a file written anew is read anew."""
+    import shutil
+
+    a, b = (make_controller("pddpg", role="leader") for _ in range(2))
+    assert all(wa is wb for wa, wb in zip(a.layers, b.layers))
+    assert not any(w.flags.writeable for w in a.layers)
+    assert a.meta == b.meta and a.meta is not b.meta
+    copy = tmp_path / "leader.npz"
+    shutil.copy(a.policy_path, copy)
+    first = make_controller("pddpg", role="leader", policy=copy)
+    shutil.copy(make_controller("pddpg", role="follower").policy_path, copy)
+    again = make_controller("pddpg", role="leader", policy=copy)
+    assert first.layers[0] is not again.layers[0]
+    assert again.observation != "paper" and first.observation == "paper"

@@ -36,6 +36,7 @@ than NMPC and LOS in all 12 (docs/choices.md).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -64,6 +65,28 @@ def default_policy(role: Role) -> Path:
     return POLICY_DIR / f"{role}_np5.npz"
 
 
+def _float64_layers(path: Path) -> tuple[tuple[np.ndarray, ...], dict]:
+    """A policy's layers in float64, read-only and shared by every controller of the same file
+    (as it is on disk now), and a copy of its meta: a school of 64 followers, or a trainer's six
+    leaders, then read one ~1 MB copy of the 400 x 300 layer, which stays in cache, instead of
+    one each (their actions are the same numbers either way)."""
+    stat = path.stat() if path.is_file() else None
+    key = (str(path.resolve()), stat.st_mtime_ns, stat.st_size) if stat else (str(path), 0, 0)
+    layers, meta = _load_float64(*key)
+    return layers, dict(meta)
+
+
+@lru_cache(maxsize=32)
+def _load_float64(path: str, mtime_ns: int, size: int) -> tuple[tuple[np.ndarray, ...], dict]:
+    layers, meta = load_policy(path)
+    # float64 once: the observation is float64, and a float32 weight would be cast on every
+    # matmul (the same exact cast, so the same actions, at ~3x the cost of the product)
+    out = tuple(w.astype(np.float64) for w in layers)
+    for w in out:
+        w.flags.writeable = False
+    return out, meta
+
+
 class PDDPGController(Controller):
     """Acts with the actor of ``policy`` (default: the shipped policy of ``role``)."""
 
@@ -86,10 +109,7 @@ class PDDPGController(Controller):
             )
         self.predict_target = predict_target
         self.policy_path = Path(policy) if policy is not None else default_policy(role)
-        layers, self.meta = load_policy(self.policy_path)
-        # float64 once: the observation is float64, and a float32 weight would be cast on every
-        # matmul (the same exact cast, so the same actions, at ~3x the cost of the product)
-        self.layers = [w.astype(np.float64) for w in layers]
+        self.layers, self.meta = _float64_layers(self.policy_path)
         held = float(self.meta["d_max"])
         self.fixed_d_max = d_max if d_max is not None else (None if math.isnan(held) else held)
         self.n_p = int(self.meta["n_p"])
