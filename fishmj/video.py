@@ -178,7 +178,7 @@ class VideoRecorder:
         path.parent.mkdir(parents=True, exist_ok=True)
         try:
             raw = self._encoder.finish()
-            subprocess.run(
+            done = subprocess.run(
                 [
                     imageio_ffmpeg.get_ffmpeg_exe(),
                     "-y",
@@ -192,9 +192,16 @@ class VideoRecorder:
                     "copy",
                     str(path),
                 ],
-                check=True,
                 capture_output=True,
             )
+            if done.returncode != 0:  # keep the encoded frames: the episode is not run again
+                kept = path.with_suffix(".h264")
+                shutil.move(raw, kept)
+                why = done.stderr.decode(errors="replace").strip().splitlines()
+                raise InputError(
+                    f"{path}: ffmpeg could not write the video ({why[-1] if why else 'no reason'}"
+                    f"); its H.264 frames are kept in {kept}"
+                )
         finally:
             self._encoder = None
             shutil.rmtree(self._tmp, ignore_errors=True)

@@ -64,3 +64,20 @@ def test_trails_are_drawn_where_the_fish_swam():
     for colour in _TRAIL_RGB[:3]:  # the leader's and the two followers' trails
         assert (first == colour).all(-1).sum() == 0
         assert (last == colour).all(-1).sum() > 20
+
+
+def test_a_failed_mux_names_the_file_and_keeps_the_frames(tmp_path, monkeypatch):
+    """When ffmpeg cannot write the file, the error names it and ffmpeg's reason, and the
+    encoded frames are kept beside it (the episode is not lost)."""
+    import pytest
+
+    from fishmj.errors import InputError
+
+    env = suite.load("fish", "cruise", task_kwargs={"random": 0, "time_limit": 0.5})
+    rec = VideoRecorder(width=64, height=48)
+    run_episode(env, ControllerPolicy(env.task, ["los"]), on_step=rec)
+    monkeypatch.setattr(imageio_ffmpeg, "get_ffmpeg_exe", lambda: "false")  # exits 1
+    with pytest.raises(InputError, match="could not write") as err:
+        rec.write(tmp_path / "cruise.mp4")
+    kept = tmp_path / "cruise.h264"
+    assert str(kept) in str(err.value) and kept.stat().st_size > 0

@@ -17,7 +17,7 @@ from fishmj.controllers import spec_name
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
 from fishmj.resources import RENDERS
-from fishmj.validation import check_output_file
+from fishmj.validation import check_video_file
 
 
 def add_parser(sub) -> None:
@@ -31,7 +31,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    check_output_file("--out", args.out)
+    check_video_file("--out", args.out)
     t0 = time.perf_counter()
     names = [args.leader, *args.followers.split(",")]
     result = run_task(Mission("school/square", args.plant, names), args.seed, 1, video=args.out)

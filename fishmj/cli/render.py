@@ -8,7 +8,7 @@ import time
 from fishmj.cli.common import add_command, print_json
 from fishmj.cli.run import add_task_arguments, mission_from_args, print_table, run_task
 from fishmj.resources import RENDERS
-from fishmj.validation import check_output_file
+from fishmj.validation import check_video_file
 
 
 def add_parser(sub) -> None:
@@ -20,9 +20,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     out = str(
-        check_output_file(
-            "--out", args.out or str(RENDERS / (args.task.replace("/", "_") + ".mp4"))
-        )
+        check_video_file("--out", args.out or str(RENDERS / (args.task.replace("/", "_") + ".mp4")))
     )
     mission = mission_from_args(args)
     t0 = time.perf_counter()

@@ -14,7 +14,7 @@ from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
 from fishmj.plants import PLANTS
 from fishmj.runner import RANDOM, ControllerPolicy, run_episode
-from fishmj.validation import argument_names, check_output_file, check_seed, parse_key_values
+from fishmj.validation import argument_names, check_seed, check_video_file, parse_key_values
 from fishmj.video import VideoRecorder
 
 DEFAULT_CONTROLLER = "los"
@@ -178,7 +178,7 @@ def run_task(m: Mission, seed: int = 0, episodes: int = 1, video: str | None = N
 
 def run(args) -> int:
     if args.video:
-        check_output_file("--video", args.video)
+        check_video_file("--video", args.video)
     result = run_task(mission_from_args(args), args.seed, args.episodes, args.video)
     if args.json:
         print_json(result)
