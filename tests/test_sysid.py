@@ -44,3 +44,15 @@ def test_sysid_bad_mjcf_file_exits_2(tmp_path, capsys):
         assert main(["sysid", str(path)]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and str(path) in err[0]
+
+
+def test_sysid_of_the_bare_fish_file_warns_that_no_fluid_acts(capsys):
+    """models/fish.xml alone has no medium: sysid still fits it (m11 is the hull's mass) but
+    says on stderr why the damping is all but zero."""
+    from fishmj.resources import data_path
+
+    assert main(["sysid", str(data_path("models") / "fish.xml"), "--json"]) == 0
+    captured = capsys.readouterr()
+    out = json.loads(captured.out.strip().splitlines()[-1])
+    assert "density and viscosity are 0" in captured.err
+    assert out["m11"] == pytest.approx(TABLE1.m11, rel=0.01) and out["d11"] < 0.01

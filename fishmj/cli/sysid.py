@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from fishmj.cli.common import add_command, print_json
@@ -32,7 +33,16 @@ def _plant(target: str) -> Plant:
     if target.lower().endswith(".xml") or Path(target).exists():
         from fishmj.plants.mujoco import MujocoPlant
 
-        return MujocoPlant.from_xml(target)
+        plant = MujocoPlant.from_xml(target)
+        opt = plant.model.opt
+        if opt.density == 0 and opt.viscosity == 0:  # e.g. models/fish.xml without its scene
+            print(
+                f"warning: {target}: <option> density and viscosity are 0, so MuJoCo's fluid "
+                "model applies no forces and d11..d33 come from the joints alone (fishmj's "
+                "calibrated fish: sysid mujoco)",
+                file=sys.stderr,
+            )
+        return plant
     raise InputError(f"plant {target!r}: expected one of {', '.join(PLANTS)} or an MJCF .xml file")
 
 
