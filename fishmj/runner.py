@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fishmj.controllers import Controller, controller_from_spec
+from fishmj.controllers.base import act_all
 from fishmj.errors import InputError
 from fishmj.suite.common import TargetTask
 
@@ -77,8 +78,14 @@ class ControllerPolicy:
         for i, c in enumerate(self.controllers):
             if c is None:
                 physical[i] = self.task.physical_action(self.rng.uniform(-1, 1, (n, 2)))[i]
-            else:
-                physical[i] = c.act(states[i], targets[i], leaders[i])
+        acting = [i for i, c in enumerate(self.controllers) if c is not None]
+        if acting:
+            physical[acting] = act_all(
+                [self.controllers[i] for i in acting],
+                states[acting],
+                targets[acting],
+                [leaders[i] for i in acting],
+            )
         return self.task.normalised_action(physical)
 
 

@@ -123,3 +123,31 @@ def test_controllers_of_one_file_share_its_read_only_layers(tmp_path):
     again = make_controller("pddpg", role="leader", policy=copy)
     assert first.layers[0] is not again.layers[0]
     assert again.observation != "paper" and first.observation == "paper"
+
+
+@pytest.mark.parametrize("role", ["leader", "follower"])
+def test_a_group_acts_as_its_controllers_one_by_one(role):
+    """PDDPG controllers of one policy acting together (``act_all``, as schools and the
+    trainer's leaders do) give each fish the actions it gets alone, bit for bit, step after
+    step (memory: target velocity, d_max, last action); a controller with other settings acts
+    with them, one by one."""
+    from fishmj.controllers.base import act_all
+
+    rng = np.random.default_rng(7)
+    n = 12
+    states = np.column_stack(
+        [rng.uniform(1, 7, (n, 2)), rng.uniform(-3, 3, n), rng.uniform(0, 0.3, n),
+         rng.normal(0, 0.02, n), rng.uniform(-0.8, 0.8, n)]
+    )  # fmt: skip
+    targets = rng.uniform(1, 7, (n, 2))
+    leaders = states[::-1].copy()
+    kinds = [{}] * (n - 1) + [{"distance_lead": 0.0}]  # the last: other settings
+    together = [make_controller("pddpg", role=role, **kw) for kw in kinds]
+    alone = [make_controller("pddpg", role=role, **kw) for kw in kinds]
+    for step in range(4):
+        moved = targets + 0.03 * step  # moving targets: the velocity memory matters
+        got = act_all(together, states, moved, list(leaders))
+        want = np.array([c.act(s, t, lead) for c, s, t, lead in zip(alone, states, moved, leaders)])
+        assert np.array_equal(got, want), step
+        states = states + 0.01
+    assert all(len(c.stats) == 4 for c in together)

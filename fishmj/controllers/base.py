@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -68,6 +69,32 @@ class Controller(ABC):
         """(tau_u, tau_r) for the fish at ``state`` steering to ``target``; ``leader`` is the
         observed state (6,) of the fish it follows where the task has one (kept in ``leader``
         for controllers that use it, PDDPG's ``leader`` observation; None: no leader)."""
+        state, target = self._accept(state, target, leader)
+        t0 = time.perf_counter()
+        action = self._act(state, target)
+        return self._record(action, time.perf_counter() - t0)
+
+    @classmethod
+    def act_group(
+        cls,
+        controllers: Sequence[Controller],
+        states: np.ndarray,
+        targets: np.ndarray,
+        leaders: Sequence[np.ndarray | None] | None = None,
+    ) -> np.ndarray:
+        """Actions (n, 2) of n controllers of this class for their fish, the same as their
+        ``act`` one by one (which this default does); a class whose controllers can act
+        together in one vectorised pass overrides it (PDDPG)."""
+        leaders = [None] * len(controllers) if leaders is None else leaders
+        return np.stack(
+            [c.act(s, t, lead) for c, s, t, lead in zip(controllers, states, targets, leaders)]
+        )
+
+    def _accept(
+        self, state: np.ndarray, target: np.ndarray, leader: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``act``'s inputs checked (InputError naming the bad one) and as float arrays; the
+        leader is kept in ``leader`` and the step's iteration count and status are cleared."""
         state = np.asarray(state, dtype=float).reshape(-1)
         target = np.asarray(target, dtype=float).reshape(-1)
         if state.shape != (6,) or not np.all(np.isfinite(state)):
@@ -82,9 +109,12 @@ class Controller(ABC):
                 )
         self.leader = leader
         self._last_iterations, self._last_status = 0, "ok"
-        t0 = time.perf_counter()
-        action = np.asarray(self._act(state, target), dtype=float)
-        elapsed = time.perf_counter() - t0
+        return state, target
+
+    def _record(self, action: np.ndarray, elapsed: float) -> np.ndarray:
+        """The action ``_act`` chose, within the role's bounds (a non-finite one replaced by
+        full thrust ahead), and its :class:`StepStats` kept."""
+        action = np.asarray(action, dtype=float)
         if not np.all(np.isfinite(action)):
             action, self._last_status = np.array([self.low[0], 0.0]), "nonfinite-action"
         self.stats.append(StepStats(elapsed, self._last_iterations, self._last_status))
@@ -105,3 +135,26 @@ class Controller(ABC):
             "mean_iterations": float(np.mean([s.iterations for s in self.stats])),
             "fallbacks": int(sum(s.status != "ok" for s in self.stats)),
         }
+
+
+def act_all(
+    controllers: Sequence[Controller],
+    states: np.ndarray,
+    targets: np.ndarray,
+    leaders: Sequence[np.ndarray | None] | None = None,
+) -> np.ndarray:
+    """Actions (n, 2) of n controllers for their fish: those of one class act together
+    (:meth:`Controller.act_group`), the rows in the controllers' order."""
+    out = np.empty((len(controllers), 2))
+    leaders = [None] * len(controllers) if leaders is None else leaders
+    by_class: dict[type, list[int]] = {}
+    for i, c in enumerate(controllers):
+        by_class.setdefault(type(c), []).append(i)
+    for cls, idx in by_class.items():
+        out[idx] = cls.act_group(
+            [controllers[i] for i in idx],
+            np.asarray(states)[idx],
+            np.asarray(targets)[idx],
+            [leaders[i] for i in idx],
+        )
+    return out

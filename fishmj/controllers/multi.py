@@ -8,8 +8,9 @@ one call does not pay here: one batched NLP of 8 decoupled fish under sqpmethod 
 already cost ~1 us a call through CasADi's buffers, so batching calls saves nothing; and a
 version of its Newton loop vectorised over the fish (all box QPs in one batched solve per
 iteration) made a one-fish solve 1.6x slower (numpy's overhead on stacked arrays), which
-rules it out as the one code path.
-``benchmarks/bench_nmpc.py`` reports the period cost.
+rules it out as the one code path. PDDPG followers of one policy do act in one vectorised pass
+(:meth:`fishmj.controllers.pddpg.PDDPGController.act_group`, the same numbers as one by one).
+``benchmarks/bench_nmpc.py`` and ``benchmarks/bench_school.py`` report the period cost.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from fishmj.controllers import make_controller
-from fishmj.controllers.base import Controller, Role
+from fishmj.controllers.base import Controller, Role, act_all
 from fishmj.errors import InputError
 
 
@@ -57,7 +58,7 @@ class ControllerGroup:
             raise InputError(
                 f"states {states.shape} and targets {targets.shape}: expected ({n}, 6) and ({n}, 2)"
             )
-        return np.stack([c.act(s, t, leader) for c, s, t in zip(self.controllers, states, targets)])
+        return act_all(self.controllers, states, targets, [leader] * n)
 
     def period_times_s(self) -> np.ndarray:
         """Solve time of every control period so far: the sum over the group's fish."""

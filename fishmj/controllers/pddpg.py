@@ -36,6 +36,8 @@ than NMPC and LOS in all 12 (docs/choices.md).
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Sequence
 from functools import lru_cache
 from pathlib import Path
 
@@ -131,42 +133,99 @@ class PDDPGController(Controller):
         self._velocity.reset()
 
     def network_action(self, obs: np.ndarray) -> np.ndarray:
-        """The actor's tanh output in [-1, 1]^2 for a normalised observation (obs_dim,)."""
-        x = obs
+        """The actor's tanh output in [-1, 1]^2 for normalised observations (..., obs_dim).
+        Each row is its own vector-matrix product (a stacked ``(1, in) @ (in, out)``), so a
+        fish acting in a group gets the numbers it gets alone."""
+        x = np.asarray(obs)[..., None, :]
         n = len(self.layers) // 2
         for i in range(n):
             x = x @ self.layers[2 * i] + self.layers[2 * i + 1]
             if i < n - 1:
                 x = np.maximum(x, 0.0)
-        return np.tanh(x)
+        return np.tanh(x[..., 0, :])
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
-        velocity = self._velocity.update(target)
-        if self._target is None or not np.array_equal(target, self._target):
-            self._target = target.copy()
-            self._d_max = self.fixed_d_max or d_max_from_start(state[:2], target)
-        leader = self.leader
-        if self.observation == "leader" and leader is None:
-            raise InputError(
-                f"{self.policy_path.name}: its 'leader' observation needs the leader's state "
-                "(school tasks give it; act(state, target, leader))"
-            )
-        seen, seen_target = state, target
-        seen_leader = None if leader is None else leader[:2]
-        if self.predict_at_test and self.n_p > 0 and abs(state[5]) > self.yaw_threshold:
-            seen = predict(state, self._last_torques, self.n_p, self.params, self.dt)
-            seen_target = predicted_target(target, velocity, self.n_p, self.predict_target, self.dt)
-            if leader is not None:  # the leader moves on like the target
-                seen_leader = predicted_leader(leader, self.n_p, self.predict_target, self.dt)
-        obs = observe_as(self.observation, seen, seen_target, self._d_max, velocity, seen_leader)
-        if self.distance_lead:
-            obs = lead_distance(
-                obs, seen, seen_target, velocity, self._d_max, self.distance_lead, self.dt
-            )
-        torques = to_torques(
-            self.network_action(obs),
-            float(self.meta["thrust_half_range"]),
-            float(self.meta["moment_limit"]),
+        leader = None if self.leader is None else self.leader[None]
+        return _act_rows([self], state[None], target[None], leader)[0]
+
+    @classmethod
+    def act_group(
+        cls,
+        controllers: Sequence[Controller],
+        states: np.ndarray,
+        targets: np.ndarray,
+        leaders: Sequence[np.ndarray | None] | None = None,
+    ) -> np.ndarray:
+        """Controllers of one policy file with the same settings act in one vectorised pass
+        (one matrix product per layer for the school; ~7x less time per fish at 64), each
+        with its own memory, the same numbers as one by one; others act one by one."""
+        first = controllers[0]
+        if len(controllers) == 1 or any(c._settings != first._settings for c in controllers):
+            return super().act_group(controllers, states, targets, leaders)
+        leaders = [None] * len(controllers) if leaders is None else leaders
+        accepted = [c._accept(*row) for c, *row in zip(controllers, states, targets, leaders)]
+        seen = [c.leader for c in controllers]
+        t0 = time.perf_counter()
+        rows = _act_rows(
+            list(controllers),
+            np.array([a[0] for a in accepted]),
+            np.array([a[1] for a in accepted]),
+            None if any(lead is None for lead in seen) else np.array(seen),
         )
-        self._last_torques = np.clip(torques, self.low, self.high)
-        return torques
+        elapsed = (time.perf_counter() - t0) / len(controllers)
+        return np.stack([c._record(a, elapsed) for c, a in zip(controllers, rows)])
+
+    @property
+    def _settings(self) -> tuple:
+        """What controllers must share to act together: the policy and how it is used."""
+        return (
+            id(self.layers),
+            self.meta,
+            self.role,
+            self.params,
+            self.dt,
+            self.predict_at_test,
+            self.predict_target,
+            self.distance_lead,
+        )
+
+
+def _act_rows(
+    ctrls: list[PDDPGController],
+    states: np.ndarray,
+    targets: np.ndarray,
+    leaders: np.ndarray | None,
+) -> np.ndarray:
+    """Torques (n, 2) of controllers ``ctrls`` (one policy and settings: ``_settings``) for
+    states (n, 6), targets (n, 2) and their leaders (n, 6) or None, each keeping its memory
+    (target velocity, eq (8)'s d_max, the last action): Sec. 3.1.4's test-time prediction for
+    the fish turning faster than the threshold, eq (9), the distance lead, the actor."""
+    c = ctrls[0]
+    if c.observation == "leader" and leaders is None:
+        raise InputError(
+            f"{c.policy_path.name}: its 'leader' observation needs the leader's state "
+            "(school tasks give it; act(state, target, leader))"
+        )
+    velocity = np.array([k._velocity.update(t) for k, t in zip(ctrls, targets)])
+    for k, state, target in zip(ctrls, states, targets):
+        if k._target is None or not np.array_equal(target, k._target):
+            k._target = target.copy()
+            k._d_max = k.fixed_d_max or d_max_from_start(state[:2], target)
+    d_max = np.array([k._d_max for k in ctrls])
+    seen, seen_target = states.copy(), targets.copy()
+    seen_leader = None if leaders is None else leaders[:, :2].copy()
+    turning = np.abs(states[:, 5]) > c.yaw_threshold if c.predict_at_test and c.n_p > 0 else []
+    for i in np.flatnonzero(turning):  # one fish at a time: the one-fish RK4 path's numbers
+        seen[i] = predict(states[i], ctrls[i]._last_torques, c.n_p, c.params, c.dt)
+        seen_target[i] = predicted_target(targets[i], velocity[i], c.n_p, c.predict_target, c.dt)
+        if leaders is not None:  # the leader moves on like the target
+            seen_leader[i] = predicted_leader(leaders[i], c.n_p, c.predict_target, c.dt)
+    obs = observe_as(c.observation, seen, seen_target, d_max, velocity, seen_leader)
+    if c.distance_lead:
+        obs = lead_distance(obs, seen, seen_target, velocity, d_max, c.distance_lead, c.dt)
+    torques = to_torques(
+        c.network_action(obs), float(c.meta["thrust_half_range"]), float(c.meta["moment_limit"])
+    )
+    for k, tau in zip(ctrls, torques):
+        k._last_torques = np.clip(tau, k.low, k.high)
+    return torques

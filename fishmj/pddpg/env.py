@@ -107,9 +107,9 @@ class FixPointEnv:
             self._seen = revisions, np.concatenate([p.observe()[-1:] for p in self.plants])
         return self._seen[1].copy()
 
-    def _plant_actions(self, k: int, tau: np.ndarray) -> np.ndarray:
-        """Slot k's plant actions (n_fish, 2) with the agent acting ``tau`` (2,)."""
-        return tau[None]
+    def _plant_actions(self, torques: np.ndarray) -> list[np.ndarray]:
+        """Each slot's plant actions (n_fish, 2) with the agents acting ``torques`` (K, 2)."""
+        return [tau[None] for tau in torques]
 
     def _reset_plant(self, k: int, agent: np.ndarray) -> None:
         """Place slot k's agent at state ``agent`` (6,) (and any other fish where they are)."""
@@ -147,8 +147,8 @@ class FixPointEnv:
         d_t = target_error(s_t, self.targets)[0] if c.reward == "time" else None
         obs = self._observe(s_t, self.target_vel)
         torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
-        for k, (plant, tau) in enumerate(zip(self.plants, torques)):
-            plant.step(self._plant_actions(k, tau))
+        for plant, actions in zip(self.plants, self._plant_actions(torques)):
+            plant.step(actions)
         s_next = self.states()
         self.t += 1
         self._advance_targets()

@@ -22,6 +22,7 @@ import numpy as np
 import torch
 
 from fishmj.controllers import make_controller
+from fishmj.controllers.base import act_all
 from fishmj.dynamics import rk4_step
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import follower_targets
@@ -73,15 +74,18 @@ class FollowEnv(FixPointEnv):
         """The follower at ``agent``; with the leader in the plant, the leader where it is."""
         self.plants[k].reset(np.stack([self.leaders[k], agent]) if self.n_fish == 2 else agent)
 
-    def _leader_torques(self, k: int, leader: np.ndarray) -> np.ndarray:
-        """Slot k's leader action on its state ``leader``, thrust scaled by the drawn factor."""
-        tau = self.leader_ctrls[k].act(leader, self.trackers[k].target)
-        return tau * np.array([self.leader_scale[k], 1.0])
+    def _leader_torques(self) -> np.ndarray:
+        """Every slot's leader action (K, 2) on its state in ``leaders``, thrust scaled by the
+        slot's drawn factor; the leaders act together (``act_all``: one pass for PDDPG)."""
+        targets = np.array([t.target for t in self.trackers])
+        tau = act_all(self.leader_ctrls, self.leaders, targets)
+        return tau * np.column_stack([self.leader_scale, np.ones(self.k)])
 
-    def _plant_actions(self, k: int, tau: np.ndarray) -> np.ndarray:
+    def _plant_actions(self, torques: np.ndarray) -> list[np.ndarray]:
         if self.n_fish == 1:
-            return tau[None]
-        return np.stack([self._leader_torques(k, self.leaders[k]), tau])  # leaders: the plant's
+            return super()._plant_actions(torques)
+        leaders = self._leader_torques()  # on the plants' leaders, where they are
+        return [np.stack([lead, tau]) for lead, tau in zip(leaders, torques)]
 
     def leader_states(self) -> np.ndarray:
         return self.leaders
@@ -100,13 +104,13 @@ class FollowEnv(FixPointEnv):
         """One control period of every leader (the analytic model's, or read from the plant that
         stepped it), then the followers' eq (1) points and their finite-difference velocities
         (what ``TargetVelocity`` estimates at test time)."""
+        taus = self._leader_torques() if self.n_fish == 1 else None
         for k in range(self.k):
             tracker = self.trackers[k]
-            if self.n_fish == 2:
+            if taus is None:
                 self.leaders[k] = self.plants[k].state[0]
             else:
-                tau = self._leader_torques(k, self.leaders[k])
-                self.leaders[k] = rk4_step(self.leaders[k], tau, dt=self.plants[k].dt)
+                self.leaders[k] = rk4_step(self.leaders[k], taus[k], dt=self.plants[k].dt)
             tracker.update(self.leaders[k, :2])
             self.targets[k] = self._eq1(k)
             self.target_vel[k] = self.velocity[k].update(self.targets[k])
