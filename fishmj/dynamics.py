@@ -146,12 +146,12 @@ def _rk4(
     s: Components, a: Components, p: FishParams, h: float, substeps: int, sincos: Callable
 ) -> Components:
     """``substeps`` classical RK4 steps of size ``h`` on components."""
+    w = h / 6.0
     for _ in range(substeps):
         k1 = _rhs(s, a, p, sincos)
         k2 = _rhs(_stage(s, k1, 0.5 * h), a, p, sincos)
         k3 = _rhs(_stage(s, k2, 0.5 * h), a, p, sincos)
         k4 = _rhs(_stage(s, k3, h), a, p, sincos)
-        w = h / 6.0
         s = tuple(  # a list, not a generator: ~10 % of a float step
             [
                 si + w * (q1 + 2.0 * q2 + 2.0 * q3 + q4)

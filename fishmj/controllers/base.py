@@ -80,12 +80,11 @@ class Controller(ABC):
         controllers: Sequence[Controller],
         states: np.ndarray,
         targets: np.ndarray,
-        leaders: Sequence[np.ndarray | None] | None = None,
+        leaders: Sequence[np.ndarray | None],
     ) -> np.ndarray:
-        """Actions (n, 2) of n controllers of this class for their fish, the same as their
-        ``act`` one by one (which this default does); a class whose controllers can act
-        together in one vectorised pass overrides it (PDDPG)."""
-        leaders = [None] * len(controllers) if leaders is None else leaders
+        """Actions (n, 2) of n controllers of this class for their fish (``leaders``: each one's
+        leader state or None), the same as their ``act`` one by one (which this default does);
+        a class whose controllers can act together in one vectorised pass overrides it."""
         return np.stack(
             [c.act(s, t, lead) for c, s, t, lead in zip(controllers, states, targets, leaders)]
         )

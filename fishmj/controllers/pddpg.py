@@ -154,7 +154,7 @@ class PDDPGController(Controller):
         controllers: Sequence[Controller],
         states: np.ndarray,
         targets: np.ndarray,
-        leaders: Sequence[np.ndarray | None] | None = None,
+        leaders: Sequence[np.ndarray | None],
     ) -> np.ndarray:
         """Controllers of one policy file with the same settings act in one vectorised pass
         (one matrix product per layer for the school; ~7x less time per fish at 64), each
@@ -162,7 +162,6 @@ class PDDPGController(Controller):
         first = controllers[0]
         if len(controllers) == 1 or any(c._settings != first._settings for c in controllers):
             return super().act_group(controllers, states, targets, leaders)
-        leaders = [None] * len(controllers) if leaders is None else leaders
         accepted = [c._accept(*row) for c, *row in zip(controllers, states, targets, leaders)]
         seen = [c.leader for c in controllers]
         t0 = time.perf_counter()
