@@ -34,6 +34,8 @@ def _mujoco_exact(**kw) -> Plant:
     return MujocoPlant(exact=True, **kw)
 
 
+MUJOCO_PLANTS = ("mujoco", "mujoco-exact")  # plants that are an MjModel/MjData of their own
+
 PLANTS: dict[str, Callable[..., Plant]] = {
     "analytic": _analytic,
     "mujoco": _mujoco,
@@ -48,4 +50,4 @@ def make_plant(name: str, n_fish: int = 1, **kwargs) -> Plant:
     return PLANTS[name](n_fish=n_fish, **kwargs)
 
 
-__all__ = ["PLANTS", "Plant", "make_plant"]
+__all__ = ["MUJOCO_PLANTS", "PLANTS", "Plant", "make_plant"]

@@ -43,7 +43,8 @@ class MujocoPlant(Plant):
     0). wake: the neighbours' wake (``"on"``, ``"off"`` (default) or a
     :class:`fishmj.wake.WakeModel`). Other keywords are model knobs
     (:class:`fishmj.mjcf.Knobs`: mass_scale, damping_scale, drag_scale, current, tau_s,
-    tail_hz, tail_amp, walls, fish_contacts).
+    tail_hz, tail_amp, walls, fish_contacts). n_markers: mocap target markers in the built
+    model (a task's Physics shows its targets with them; they touch nothing).
     """
 
     def __init__(
@@ -57,6 +58,7 @@ class MujocoPlant(Plant):
         model: mujoco.MjModel | None = None,
         tail_phase=None,
         wake=None,
+        n_markers: int = 0,
         **knobs,
     ):
         super().__init__(n_fish, dt)
@@ -73,9 +75,11 @@ class MujocoPlant(Plant):
             raise InputError(f"noise_std={noise_std!r}: expected one or 6 finite values >= 0")
         self.noise_std = noise
         self._rng = np.random.default_rng(seed)
+        self._noise = np.zeros((self.n_fish, STATE_DIM))
         built = model is None
         if built:
-            model = build_model(self.n_fish, "exact" if exact else "mujoco", **knobs)
+            variant = "exact" if exact else "mujoco"
+            model = build_model(self.n_fish, variant, n_markers=n_markers, **knobs)
         elif knobs:
             raise InputError(f"{next(iter(knobs))}: model knobs need a built model, not model=")
         self.model = model
@@ -134,10 +138,13 @@ class MujocoPlant(Plant):
         return get_states(self.model, self.data, self.index)
 
     def observe(self) -> np.ndarray:
-        state = self.state
+        """The state plus this control period's sensor noise (drawn once per reset and step,
+        so every reader of one period sees the same reading)."""
+        return self.state + self._noise
+
+    def _draw_noise(self) -> None:
         if self.noise_std.any():
-            state += self._rng.normal(size=state.shape) * self.noise_std
-        return state
+            self._noise = self._rng.normal(size=(self.n_fish, STATE_DIM)) * self.noise_std
 
     @property
     def tail_work(self) -> np.ndarray:
@@ -154,6 +161,7 @@ class MujocoPlant(Plant):
         self._queue = deque(np.zeros((self.delay_steps, self.n_fish, 2)))
         if self._tail is not None:
             self._tail.work[:] = 0.0
+        self._draw_noise()
 
     def _step(self, actions: np.ndarray) -> None:
         if np.abs(actions).max() > ACTION_MAX:  # finite: Plant.step has checked
@@ -174,7 +182,13 @@ class MujocoPlant(Plant):
         touching = self._pushes is not None and self._pushes.near(self.data)
         if tail is None and not touching:
             mujoco.mj_step(self.model, self.data, self.substeps)
-            return
+        else:
+            self._substeps(touching)
+        self._draw_noise()
+
+    def _substeps(self, touching: bool) -> None:
+        """One control period step by step: the tail's targets, the pushes' inertia."""
+        tail = self._tail
         opt = self.model.opt
         integrator = opt.integrator
         if touching:

@@ -1,54 +1,77 @@
-"""A dm_control Physics that shows a fishmj plant: stepping it steps the plant.
+"""The dm_control Physics of a fishmj task: on MuJoCo plants, the plant's own simulation.
 
-The Physics wraps a MuJoCo *scene* (the pool, the fish, target markers, cameras) used for
-observations of markers and for rendering. The dynamics come from the plant: on every
-``step`` the pending per-fish action is applied to the plant for one control period and the
-scene is moved to the plant's state. The same task therefore runs on the analytic model,
-the calibrated MuJoCo fish or its exact twin, with identical specs.
+On ``mujoco`` and ``mujoco-exact`` the Physics wraps the very MjModel/MjData the plant
+integrates (built with the task's target markers): ``physics.timestep()`` is MuJoCo's step,
+the 0.1 s control period is ``n_sub_steps`` of them, ``physics.data.ctrl`` holds the applied
+action, and edits to ``physics.model`` (body_mass, dof_damping, opt.density/viscosity/wind,
+geom_fluid, ...) act from the next step, as dm_control users expect when they randomise a
+domain in ``initialize_episode``. Contacts, sensors and rendering show the real state.
+
+On ``analytic`` the dynamics are eqs (2)-(7) in numpy; the Physics is then a *kinematic scene*
+(the same pool, fish and markers) that is moved to the plant's state after every control
+period, for rendering and markers only: its timestep is the control period and editing its
+model changes nothing the fish do (change :class:`fishmj.params.FishParams` instead).
 """
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.mujoco import wrapper
 
 from fishmj import mjcf
-from fishmj.plants import Plant, make_plant
+from fishmj.errors import InputError
+from fishmj.plants import MUJOCO_PLANTS, Plant, make_plant
+from fishmj.plants.mujoco import MujocoPlant
 
 
 class FishPhysics(dm_mujoco.Physics):
-    """Scene physics bound to a plant (set with :meth:`bind`)."""
+    """A task's Physics bound to its plant (built with :meth:`for_plant`)."""
 
     plant: Plant
+    plant_name: str
     _action: np.ndarray
 
     @classmethod
     def for_plant(
         cls, plant_name: str, n_fish: int, n_markers: int, plant_kwargs: dict | None = None
     ) -> FishPhysics:
-        """Build the scene for ``n_fish`` fish and ``n_markers`` markers on plant ``plant_name``."""
-        plant = make_plant(plant_name, n_fish=n_fish, **(plant_kwargs or {}))
-        model = mjcf.build_model(n_fish=n_fish, variant="exact", n_markers=n_markers)
-        model.opt.timestep = plant.dt  # one physics step = one control period
-        physics = cls.from_model(wrapper.MjModel(model))
+        """The Physics of ``n_fish`` fish and ``n_markers`` markers on plant ``plant_name``."""
+        kwargs = dict(plant_kwargs or {})
+        if plant_name in MUJOCO_PLANTS:
+            kwargs["n_markers"] = n_markers
+        plant = make_plant(plant_name, n_fish=n_fish, **kwargs)
+        if isinstance(plant, MujocoPlant):
+            physics = cls(wrapper.MjData(plant.data))  # the plant's own MjModel/MjData
+        else:
+            scene = mjcf.build_model(n_fish=n_fish, variant="exact", n_markers=n_markers)
+            scene.opt.timestep = plant.dt  # one scene step = one control period
+            physics = cls.from_model(wrapper.MjModel(scene))
         physics.plant = plant
-        physics._action = np.zeros((n_fish, 2))
         physics.plant_name = plant_name
-        physics._index = mjcf.FishIndex.of(model)  # name lookups once, not every step
+        physics._action = np.zeros((n_fish, 2))
+        physics._index = mjcf.FishIndex.of(physics.model.ptr)  # name lookups once
+        physics._shared = isinstance(plant, MujocoPlant)
+        physics._settle()
         return physics
 
     @property
     def n_fish(self) -> int:
         return self.plant.n_fish
 
+    @property
+    def n_sub_steps(self) -> int:
+        """Physics steps in one control period (dm_control's ``n_sub_steps``)."""
+        return round(self.plant.dt / self.timestep())
+
     def reset_fish(self, states: np.ndarray) -> None:
-        """Place every fish at ``states`` (n_fish, 6) in the plant and the scene."""
+        """Place every fish at ``states`` (n_fish, 6) in the plant (and the scene)."""
         self.plant.reset(states)
-        self._sync()
+        self._settle()
 
     def set_action(self, action: np.ndarray) -> None:
-        """Per-fish (tau_u, tau_r) in N, N m, held during the next step."""
+        """Per-fish (tau_u, tau_r) in N, N m, held during the next control period."""
         self._action = np.asarray(action, dtype=float).reshape(self.n_fish, 2)
 
     @property
@@ -56,21 +79,34 @@ class FishPhysics(dm_mujoco.Physics):
         """The per-fish physical action held during the last/next step (a copy)."""
         return self._action.copy()
 
-    def step(self, nstep: int = 1) -> None:
-        for _ in range(nstep):
+    def step(self, nstep: int | None = None) -> None:
+        """Advance ``nstep`` physics steps (default one control period) in whole control
+        periods: fishmj's extras (delay, wake, push inertia, noise) act per period."""
+        nstep = self.n_sub_steps if nstep is None else nstep
+        periods, rest = divmod(int(nstep), self.n_sub_steps)
+        if rest or periods < 1:
+            raise InputError(
+                f"nstep={nstep}: fishmj's physics advances whole control periods, "
+                f"a positive multiple of n_sub_steps={self.n_sub_steps}"
+            )
+        for _ in range(periods):
             self.plant.step(self._action)
-        self._sync()
+        self._settle()
 
-    def _sync(self) -> None:
-        mjcf.set_states(self.model.ptr, self.data.ptr, self.plant.state, self._index)
-        self.data.time = self.plant.time
+    def _settle(self) -> None:
+        """Make positions, contacts and sensors (or the scene) show the plant's state."""
+        if self._shared:
+            mujoco.mj_forward(self.model.ptr, self.data.ptr)
+        else:
+            mjcf.set_states(self.model.ptr, self.data.ptr, self.plant.state, self._index)
+            self.data.time = self.plant.time
 
     def fish_states(self) -> np.ndarray:
         """True states (n_fish, 6)."""
         return self.plant.state
 
     def observed_states(self) -> np.ndarray:
-        """States as the fish's sensors report them (n_fish, 6)."""
+        """States as the fish's sensors report them this control period (n_fish, 6)."""
         return self.plant.observe()
 
     def set_markers(self, points: np.ndarray) -> None:
