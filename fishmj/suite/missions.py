@@ -4,9 +4,8 @@ validation missions.
 A mission is a leader start pose and waypoints whose legs turn by 60-180 deg (either way), a
 follower offset (d_f, phi_f) drawn from a range that covers the shipped layouts (d_f = 0.5 m,
 phi_f = +-135 deg), an eq (1) form, and a follower start near its eq (1) point. The PDDPG
-trainer's follow episodes (``fishmj/pddpg/follow_env.py``) and the held-out missions that
-``fishmj.studies.select`` chooses a follower policy on draw from :func:`random_mission`, so a
-policy is chosen on the distribution it was trained on, never on the shipped layouts.
+trainer's follow episodes (``fishmj/pddpg/follow_env.py``) draw from :func:`random_mission`,
+never from the shipped layouts that the follower table tests.
 """
 
 from __future__ import annotations
