@@ -98,3 +98,26 @@ def test_the_analytic_scene_is_kinematic():
     assert physics.timestep() == pytest.approx(CONTROL_PERIOD)
     assert physics.n_sub_steps == 1
     assert physics.data.ptr is not getattr(physics.plant, "data", None)
+
+
+def _observations(extra_reads: int) -> list[np.ndarray]:
+    env = suite.load(
+        "school",
+        "square",
+        task_kwargs={"plant": "mujoco", "random": 1, "plant_kwargs": {"noise_std": 0.02, "seed": 3}},
+    )
+    env.reset()
+    out = []
+    for _ in range(5):
+        for _ in range(extra_reads):
+            env.task.get_observation(env.physics)
+        ts = env.step(np.zeros(env.action_spec().shape))
+        out.append(np.concatenate([np.ravel(v) for v in ts.observation.values()]))
+    return out
+
+
+def test_noise_is_drawn_once_a_period_and_observing_has_no_side_effects():
+    np.testing.assert_array_equal(_observations(0), _observations(3))
+    env = _cruise("mujoco")
+    physics = env.physics
+    np.testing.assert_array_equal(physics.observed_states(), physics.observed_states())

@@ -127,8 +127,9 @@ class TargetTask(base.Task):
         self._low = np.array([b[0] for b in bounds])
         self._high = np.array([b[1] for b in bounds])
         self._d_max = np.ones(len(self.controlled))
-        self._prev_phi_norm: np.ndarray | None = None
-        self._last_phi_norm = np.zeros(len(self.controlled))
+        # eq 10's phi~ of the previous and of the current control period (r3 = their change)
+        self._phi_norm_prev = np.zeros(len(self.controlled))
+        self._phi_norm_now = np.zeros(len(self.controlled))
         self.step_limit: int | None = None  # control steps per episode, set by the environment
 
     # ----- subclass hooks -------------------------------------------------------------
@@ -177,7 +178,8 @@ class TargetTask(base.Task):
         physics.reset_fish(self._start_states())
         self._update_targets(physics)
         self._d_max = self._d_max_at_start(physics)
-        self._prev_phi_norm = None  # r3 = 0 on the first observation
+        self._phi_norm_now = self.normalised(physics)[:, 1]
+        self._phi_norm_prev = self._phi_norm_now  # r3 = 0 on the first observation
         self._show_targets(physics)
         super().initialize_episode(physics)
 
@@ -196,7 +198,6 @@ class TargetTask(base.Task):
         return self._low + (a + 1.0) * 0.5 * (self._high - self._low)
 
     def before_step(self, action, physics: FishPhysics) -> None:
-        self._prev_phi_norm = self._last_phi_norm  # phi~' of eq 10: what the agent last saw
         full = np.zeros((physics.n_fish, 2))
         full[self.controlled] = self.physical_action(action)
         for i, a in self._scripted_actions(physics).items():
@@ -205,6 +206,8 @@ class TargetTask(base.Task):
 
     def after_step(self, physics: FishPhysics) -> None:
         self._update_targets(physics)
+        self._phi_norm_prev = self._phi_norm_now  # phi~' of eq 10: what the agent last saw
+        self._phi_norm_now = self.normalised(physics)[:, 1]
         self._show_targets(physics)
         super().after_step(physics)
 
@@ -235,14 +238,13 @@ class TargetTask(base.Task):
         return normalised_state(d, phi, self._d_max)
 
     def get_observation(self, physics: FishPhysics) -> collections.OrderedDict:
-        observed = physics.observed_states()  # once: a noisy plant draws new noise per call
+        """What the controlled fish sense this period (no side effects: call it freely)."""
+        observed = physics.observed_states()
         states = observed[self.controlled]
         targets = self._targets(physics)
         d, phi = target_error(states, targets)
         norm = normalised_state(d, phi, self._d_max)
-        prev = norm[:, 1] if self._prev_phi_norm is None else self._prev_phi_norm
-        terms = reward_terms(norm, prev)
-        self._last_phi_norm = norm[:, 1].copy()
+        terms = reward_terms(norm, self._phi_norm_prev)
         obs = collections.OrderedDict()
         obs["state"] = states.reshape(self._shape(6))
         obs["target"] = targets.reshape(self._shape(2))
