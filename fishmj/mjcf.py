@@ -1,4 +1,4 @@
-"""The MuJoCo models: a school of N fish (models/fish.xml) in the pool (models/scene.xml).
+"""The MuJoCo models: a school of N fish (models/fish.xml) in the pool (models/pool.xml).
 
 Two variants of the same fish, built with MjSpec (one fish file attached N times, prefix
 ``fish{i}_``; the body itself is renamed ``fish{i}``):
@@ -35,7 +35,7 @@ from fishmj.validation import check_number
 
 MODELS_DIR = data_path("models")
 FISH_XML = MODELS_DIR / "fish.xml"
-SCENE_XML = MODELS_DIR / "scene.xml"
+POOL_XML = MODELS_DIR / "pool.xml"  # the empty pool; scene.xml includes it with one fish
 CALIBRATION_JSON = MODELS_DIR / "calibration.json"
 
 VARIANTS = ("mujoco", "exact")
@@ -238,7 +238,7 @@ def build_spec(
         )
     params = TABLE1.scaled(k.mass_scale, k.damping_scale)
     cal = calibration or (FluidCalibration.load() if variant == "mujoco" else None)
-    spec = mujoco.MjSpec.from_file(str(SCENE_XML))
+    spec = mujoco.MjSpec.from_file(str(POOL_XML))
     opt = spec.option
     if variant == "exact":
         opt.integrator, opt.timestep = mujoco.mjtIntegrator.mjINT_RK4, TWIN_TIMESTEP

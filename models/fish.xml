@@ -79,8 +79,10 @@
   </worldbody>
 
   <actuator>
-    <!-- tau_u along body x and tau_r about body z, applied at the centre of mass -->
-    <motor name="thrust" site="center" gear="1 0 0 0 0 0"/>
-    <motor name="yaw_moment" site="center" gear="0 0 0 0 0 1"/>
+    <!-- tau_u along body x and tau_r about body z, applied at the centre of mass; ranges of
+         Sec. 3.1.2 (a follower's 0-8 N, +-6 N m; the leader uses 0-6 N of it) -->
+    <motor name="thrust" site="center" gear="1 0 0 0 0 0" ctrllimited="true" ctrlrange="0 8"/>
+    <motor name="yaw_moment" site="center" gear="0 0 0 0 0 1" ctrllimited="true"
+           ctrlrange="-6 6"/>
   </actuator>
 </mujoco>

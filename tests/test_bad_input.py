@@ -353,22 +353,30 @@ def test_negative_vector_after_an_option_is_accepted(tmp_path, capsys):
     assert capsys.readouterr().out.splitlines()[1].startswith("0.0,-50.0,")
 
 
-@pytest.mark.parametrize("action", [[1e12, 0.0], [0.0, -1e7], [np.nan, 0.0], [0.0, np.inf]])
-def test_mujoco_plant_step_with_huge_action_is_an_error(tmp_path, monkeypatch, action):
-    """MuJoCo zeroes a control past 1e10 with only a warning: the plant refuses it first,
-    one line naming the actions and the range, and leaves the state as it was."""
-    from fishmj.plants.mujoco import MujocoPlant
+@pytest.mark.parametrize(
+    "plant, action",
+    [
+        (p, a)
+        for p in ("analytic", "mujoco")
+        for a in ([1e12, 0.0], [0.0, -1e7], [8.5, 0.0], [-0.1, 0.0], [np.nan, 0.0], [0.0, np.inf])
+    ],
+)
+def test_plant_step_outside_the_motors_range_is_an_error(tmp_path, monkeypatch, plant, action):
+    """Actions outside the motors' ctrlrange (0-8 N, +-6 N m; MuJoCo would clamp them, and
+    zero one past 1e10 with only a warning) are refused in one line naming the actions and
+    the range, and leave the state as it was."""
+    from fishmj.plants import make_plant
 
     monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT where it warns
-    plant = MujocoPlant()
+    plant = make_plant(plant)
     plant.reset(np.array([0.0, 0.0, 0.0, 0.2, 0.0, 0.0]))
     before = plant.state
 
     with pytest.raises(InputError, match="actions") as exc:
         plant.step(np.array(action))
-    assert "\n" not in str(exc.value) and ("1e+06" in str(exc.value) or "NaN" in str(exc.value))
-    assert np.array_equal(plant.state, before) and plant.steps == 0 and plant.warnings() == 0
-    plant.step(np.array([1e6, -1e6]))  # the bound itself is accepted
+    assert "\n" not in str(exc.value) and ("[0, 8] N" in str(exc.value) or "NaN" in str(exc.value))
+    assert np.array_equal(plant.state, before) and plant.steps == 0
+    plant.step(np.array([8.0, -6.0]))  # the bounds themselves are accepted
     assert plant.steps == 1
 
 

@@ -124,3 +124,32 @@ def test_bad_variant_and_counts_are_input_errors():
         build_model(0)
     with pytest.raises(InputError, match="n_markers"):
         build_model(1, n_markers=-1)
+
+
+@pytest.mark.parametrize("name", ["fish.xml", "pool.xml", "scene.xml"])
+def test_every_shipped_model_file_compiles_and_steps_without_warnings(name):
+    """Menagerie's model test: each file of models/ on its own."""
+    from fishmj.mjcf import MODELS_DIR
+
+    model = mujoco.MjModel.from_xml_path(str(MODELS_DIR / name))
+    data = mujoco.MjData(model)
+    data.ctrl[:] = model.actuator_ctrlrange.mean(axis=1) if model.nu else 0.0
+    mujoco.mj_step(model, data, 200)
+    assert not [w.number for w in data.warning if w.number]
+    if name != "pool.xml":
+        assert FishIndex.of(model).n_fish == 1  # scene.xml: the pool with one fish
+
+
+def test_motors_carry_the_actuator_range_of_sec_3_1_2():
+    from fishmj.actuators import ACTION_HIGH, ACTION_LOW
+
+    for variant in ("mujoco", "exact"):
+        model = build_model(2, variant)
+        ctrl = FishIndex.of(model).ctrl
+        assert model.actuator_ctrllimited[ctrl].all()
+        np.testing.assert_array_equal(
+            model.actuator_ctrlrange[ctrl[:, 0]], [ACTION_LOW[0], ACTION_HIGH[0]] * np.ones((2, 1))
+        )
+        np.testing.assert_array_equal(
+            model.actuator_ctrlrange[ctrl[:, 1]], [ACTION_LOW[1], ACTION_HIGH[1]] * np.ones((2, 1))
+        )

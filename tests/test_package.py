@@ -33,6 +33,7 @@ def test_every_module_folder_is_a_listed_package():
 def test_data_folders_are_the_checkouts_in_the_editable_install():
     for folder, probe in (
         ("models", "scene.xml"),
+        ("models", "pool.xml"),
         ("tasks", "square.json"),
         ("policies", "leader_np5.npz"),
     ):

@@ -6,26 +6,13 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 
+from fishmj.actuators import Role, action_bounds
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
-from fishmj.paper import paper
 from fishmj.params import TABLE1, FishParams
-
-Role = Literal["leader", "follower"]
-
-
-def action_bounds(role: Role) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) of (tau_u, tau_r): Sec. 3.1.2, leader 0-6 N, follower 0-8 N, +-6 N m."""
-    lim = paper()["actions"]
-    if role not in ("leader", "follower"):
-        raise InputError(f"role={role!r}: expected 'leader' or 'follower'")
-    thrust = lim["leader_thrust"] if role == "leader" else lim["follower_thrust"]
-    moment = lim["yaw_moment"]
-    return np.array([thrust[0], moment[0]]), np.array([thrust[1], moment[1]])
 
 
 @dataclass

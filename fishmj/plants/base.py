@@ -6,8 +6,11 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from fishmj.actuators import ACTION_HIGH, ACTION_LOW
 from fishmj.dynamics import ACTION_DIM, CONTROL_PERIOD, STATE_DIM
 from fishmj.errors import InputError
+
+ACTION_TOL = 1e-9  # N, N m: rounding past a bound is clipped, not refused
 
 
 class Plant(ABC):
@@ -39,8 +42,17 @@ class Plant(ABC):
         return self.state
 
     def step(self, actions: np.ndarray) -> np.ndarray:
-        """Hold ``actions`` ((n_fish, 2)) for one control period; return the new true state."""
+        """Hold ``actions`` ((n_fish, 2)) for one control period; return the new true state.
+        Actions outside the motors' range (0-8 N, +-6 N m) are an InputError."""
         actions = self._check("actions", actions, ACTION_DIM)
+        outside = (actions < ACTION_LOW - ACTION_TOL) | (actions > ACTION_HIGH + ACTION_TOL)
+        if outside.any():
+            raise InputError(
+                f"actions: expected tau_u in [{ACTION_LOW[0]:g}, {ACTION_HIGH[0]:g}] N and "
+                f"tau_r in [{ACTION_LOW[1]:g}, {ACTION_HIGH[1]:g}] N m, got "
+                f"{actions[outside.any(axis=1)][0].tolist()}"
+            )
+        actions = np.clip(actions, ACTION_LOW, ACTION_HIGH)
         self._step(actions)
         self.steps += 1
         self.revision += 1

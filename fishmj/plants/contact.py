@@ -22,7 +22,7 @@ from fishmj.params import FishParams
 # m a fish's collision geom can travel towards another's in one control period (both near top
 # speed, 0.1 s), added to their bounding radii by :meth:`PushInertia.near`
 REACH = 0.12
-POOL = (0.0, 8.0)  # m, inner faces of the pool walls (models/scene.xml)
+POOL = (0.0, 8.0)  # m, inner faces of the pool walls (models/pool.xml)
 
 
 class PushInertia:

@@ -27,8 +27,6 @@ from fishmj.plants.contact import PushInertia
 from fishmj.plants.tail import TailServo
 from fishmj.wake import WakeModel
 
-ACTION_MAX = 1e6  # N, N m: past it MuJoCo (mjMAXVAL 1e10) zeroes a control with only a warning
-
 
 class MujocoPlant(Plant):
     """N fish in the MuJoCo pool.
@@ -164,11 +162,6 @@ class MujocoPlant(Plant):
         self._draw_noise()
 
     def _step(self, actions: np.ndarray) -> None:
-        if np.abs(actions).max() > ACTION_MAX:  # finite: Plant.step has checked
-            raise InputError(
-                f"actions: expected finite (tau_u, tau_r) with |tau| <= "
-                f"{ACTION_MAX:g} N, N m, got {np.abs(actions).max():g}"
-            )
         self._queue.append(actions)
         self.data.ctrl[self.index.ctrl] = self._queue.popleft()
         tail = self._tail

@@ -31,7 +31,7 @@ from dm_control.utils import rewards
 from dm_env import specs
 
 from fishmj import metrics
-from fishmj.controllers.base import Role, action_bounds
+from fishmj.actuators import Role, action_bounds
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.energy import energy_metrics
 from fishmj.errors import InputError

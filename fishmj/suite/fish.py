@@ -23,7 +23,7 @@ import numpy as np
 from dm_control.utils import containers
 
 from fishmj import metrics
-from fishmj.controllers.base import Role, action_bounds
+from fishmj.actuators import Role, action_bounds
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import circle_points, target_error
