@@ -37,7 +37,8 @@ import casadi as ca
 import numpy as np
 
 from fishmj.controllers.base import Controller, Role
-from fishmj.controllers.nmpc_problem import OCPConfig, make_solver
+from fishmj.controllers.nmpc_problem import OCPConfig
+from fishmj.controllers.nmpc_solvers import make_solver
 from fishmj.dynamics import ACTION_DIM, CONTROL_PERIOD, STATE_DIM
 from fishmj.errors import InputError
 from fishmj.geometry import wrap_angle
@@ -61,7 +62,7 @@ def heading_reference(state: np.ndarray, target: np.ndarray) -> float:
 
 class NMPCController(Controller):
     """Multiple-shooting NMPC with Table 1 weights; ``solver`` is ``condensed`` (default),
-    ``sqp``, ``ipopt`` or ``fatrop`` (see :data:`fishmj.controllers.nmpc_problem.SOLVERS`);
+    ``sqp``, ``ipopt`` or ``fatrop`` (see :data:`fishmj.controllers.nmpc_solvers.SOLVERS`);
     ``max_iter`` caps its iterations; ``jit`` compiles ``sqp``'s NLP functions to C (faster
     solves, slower start); ``compile`` builds ``condensed``'s functions as C (None: when a C
     compiler is present; False, or ``FISHMJ_COMPILE=0``: CasADi's virtual machine, slower).

@@ -1,8 +1,8 @@
-"""The NMPC optimal control problem of Sec. 3.2 (eqs 12-17) and the solvers that solve it.
+"""The NMPC optimal control problem of Sec. 3.2 (eqs 12-17) as a CasADi NLP.
 
 Kept apart from the controller (:mod:`fishmj.controllers.nmpc`) and from the simulator (the
 plants), as do-mpc separates model, controller and simulator: this module only turns a
-configuration into a CasADi NLP and a compiled solver Function.
+configuration into a CasADi NLP (:mod:`fishmj.controllers.nmpc_solvers` solves it).
 
 Discretisation: direct multiple shooting on the control grid (``horizon`` steps of ``dt``), one
 RK4 step of :func:`fishmj.dynamics.rk4_step` per interval on CasADi symbols (the same
@@ -21,12 +21,10 @@ k is ``target + k dt velocity`` (a velocity of zero is the paper's setpoint stab
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from fishmj.controllers.codegen import compiler
 from fishmj.dynamics import ACTION_DIM, STATE_DIM, rk4_step
 from fishmj.errors import InputError
 from fishmj.params import FishParams
@@ -101,71 +99,3 @@ def build_nlp(cfg: OCPConfig) -> dict[str, ca.SX]:
     for k in range(cfg.horizon):
         gaps.append(s[k + 1] - rk4_step(s[k], a[k], cfg.params, cfg.dt, cfg.substeps))
     return {"x": w, "p": p, "f": objective(cfg, s, a, p), "g": ca.vertcat(*gaps)}
-
-
-SOLVERS = ("condensed", "sqp", "ipopt", "fatrop")
-"""Solver names: ``condensed`` (exact Newton on the condensed OCP, compiled to C when a compiler
-is present; the fast default, :mod:`fishmj.controllers.nmpc_condensed`), ``sqp`` (sqpmethod +
-qrqp, exact Hessian), ``ipopt`` (the reference), ``fatrop`` (structure-exploiting interior
-point)."""
-
-
-_QUIET = {"print_time": False, "error_on_fail": False, "show_eval_warnings": False}
-
-
-def _solver_options(name: str, max_iter: int | None, n_g: int) -> tuple[str, dict]:
-    """CasADi plugin and quiet options for the named solver."""
-    if name == "sqp":
-        opts = {
-            "qpsol": "qrqp",
-            "hessian_approximation": "exact",
-            "print_header": False,
-            "print_iteration": False,
-            "print_status": False,
-            "qpsol_options": {"print_iter": False, "print_header": False, "error_on_fail": False},
-        }
-        if max_iter is not None:
-            opts["max_iter"] = max_iter
-        return "sqpmethod", opts
-    if name == "ipopt":
-        ipopt = {"print_level": 0, "sb": "yes"}
-        if max_iter is not None:
-            ipopt["max_iter"] = max_iter
-        return "ipopt", {"ipopt": ipopt}
-    if name == "fatrop":
-        fatrop = {"print_level": 0}
-        if max_iter is not None:
-            fatrop["max_iter"] = max_iter
-        return "fatrop", {"structure_detection": "auto", "equality": [True] * n_g, "fatrop": fatrop}
-    raise InputError(f"solver={name!r}: expected one of {', '.join(SOLVERS)}")
-
-
-# C code generation of the NLP's functions: ~20 % faster solves for ~5 s of gcc at construction
-_JIT = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}}
-
-
-def make_solver(
-    cfg: OCPConfig,
-    name: str = "condensed",
-    max_iter: int | None = None,
-    jit: bool = False,
-    compile: bool | None = None,
-):
-    """The solver for ``cfg``, shared by every controller with the same settings. ``compile``
-    (None = when a C compiler is present) applies to ``condensed``, ``jit`` to the nlpsols."""
-    if name != "condensed":
-        compile = None
-    elif compile is None:
-        compile = compiler() is not None
-    return _make_solver(cfg, name, max_iter, jit, compile)
-
-
-@lru_cache(maxsize=32)
-def _make_solver(cfg: OCPConfig, name: str, max_iter: int | None, jit: bool, compile: bool | None):
-    if name == "condensed":
-        from fishmj.controllers.nmpc_condensed import CondensedNewton
-
-        return CondensedNewton(cfg, max_iter, compile=compile)
-    nlp = build_nlp(cfg)
-    plugin, opts = _solver_options(name, max_iter, nlp["g"].numel())
-    return ca.nlpsol(f"nmpc_{name}", plugin, nlp, {**_QUIET, **opts, **(_JIT if jit else {})})
