@@ -12,8 +12,8 @@ import numbers
 
 import numpy as np
 
-from fishmj.runner import Episode
 from fishmj.suite.common import TargetTask
+from fishmj.suite.episode import Episode
 from fishmj.suite.school import SQUARE_WINDOW_S
 
 __all__ = ["SQUARE_WINDOW_S", "episode_metrics", "summarize"]

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -11,25 +10,9 @@ from fishmj.controllers import Controller, controller_from_spec
 from fishmj.controllers.base import act_all
 from fishmj.errors import InputError
 from fishmj.suite.common import TargetTask
+from fishmj.suite.episode import Episode
 
 RANDOM = "random"
-
-
-@dataclass
-class Episode:
-    """One recorded episode: true states and targets of every fish at every control step."""
-
-    t: np.ndarray  # (T,)
-    states: np.ndarray  # (T, n_fish, 6)
-    targets: np.ndarray  # (T, n_fish, 2)
-    actions: np.ndarray  # (T-1, n_fish, 2) physical, N and N m
-    rewards: np.ndarray  # (T-1,)
-    success: bool
-    controllers: list[str] = field(default_factory=list)  # per fish, "scripted" if not the agent
-
-    @property
-    def episode_return(self) -> float:
-        return float(np.sum(self.rewards))
 
 
 class ControllerPolicy:

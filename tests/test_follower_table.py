@@ -1,11 +1,17 @@
-"""The follower comparison study (issue 11) on one real cell: numbers, the win rule, the CLI."""
+"""The follower comparison study (issue 11) on one real cell: numbers, the win rule, the CLI
+(``fishmj follower-table``)."""
 
 import json
 
 import numpy as np
 import pytest
 
-from fishmj.studies.follower_table import follower_table, main
+from fishmj.cli import main as fishmj_main
+from fishmj.studies.follower_table import follower_table
+
+
+def main(argv: list[str]) -> int:
+    return fishmj_main(["follower-table", *argv])
 
 
 def test_one_cell_two_followers():
@@ -119,8 +125,8 @@ def test_contact_figures_read_the_metric_window_only():
     """Closest centre distance per follower and the leader's top and slowest surge speed, all
     over t in [10, 20] s: a close pass or a fast or stopped leader outside the window does not
     count."""
-    from fishmj.runner import Episode
     from fishmj.studies.follower_table import contact_figures
+    from fishmj.suite.episode import Episode
 
     t = np.arange(0.0, 25.01, 0.1)
     states = np.zeros((len(t), 3, 6))

@@ -104,7 +104,11 @@ def _observations(extra_reads: int) -> list[np.ndarray]:
     env = suite.load(
         "school",
         "square",
-        task_kwargs={"plant": "mujoco", "random": 1, "plant_kwargs": {"noise_std": 0.02, "seed": 3}},
+        task_kwargs={
+            "plant": "mujoco",
+            "random": 1,
+            "plant_kwargs": {"noise_std": 0.02, "seed": 3},
+        },
     )
     env.reset()
     out = []

@@ -19,7 +19,8 @@ from fishmj import suite
 from fishmj.controllers import Controller, make_controller
 from fishmj.controllers.pddpg import POLICY_DIR, PDDPGController
 from fishmj.evaluation import episode_metrics
-from fishmj.runner import ControllerPolicy, Episode, run_episode
+from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.suite.episode import Episode
 
 SWEEP_POLICIES = POLICY_DIR / "sweep"
 

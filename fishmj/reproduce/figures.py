@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 
 from fishmj.evaluation import SQUARE_WINDOW_S  # noqa: E402
 from fishmj.geometry import POOL_SIZE, target_error  # noqa: E402
-from fishmj.runner import Episode  # noqa: E402
+from fishmj.suite.episode import Episode  # noqa: E402
 
 POOL = (0.0, POOL_SIZE)
 

@@ -48,7 +48,7 @@ from fishmj.validation import (  # noqa: F401 (check_pose: re-exported for the t
 )
 
 if TYPE_CHECKING:
-    from fishmj.runner import Episode
+    from fishmj.suite.episode import Episode
 
 
 REWARD_MARGIN = 2.0  # m beyond the success distance where closeness has fallen to 0.1

@@ -40,7 +40,7 @@ from fishmj.suite.common import (
 from fishmj.suite.physics import FishPhysics
 
 if TYPE_CHECKING:
-    from fishmj.runner import Episode
+    from fishmj.suite.episode import Episode
 
 SUITE = containers.TaggedTasks()
 CIRCLE_STEADY_S = 10.0  # s: the circle's "once following" (a quarter lap, well after catching up)

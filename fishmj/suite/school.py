@@ -31,7 +31,7 @@ from fishmj.suite.layouts import Layout, layout_from_dict, load_layout
 from fishmj.suite.physics import FishPhysics
 
 if TYPE_CHECKING:
-    from fishmj.runner import Episode
+    from fishmj.suite.episode import Episode
 
 SUITE = containers.TaggedTasks()
 # phi_sg RMSE / MAE and mean distance of followers over t in [10 s, 20 s] (Sec. 4.2.3)
