@@ -14,13 +14,13 @@ agent drives one follower: the task used to train or test a follower alone).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import importlib
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from dm_control.utils import containers
 
 from fishmj import metrics
-from fishmj.controllers import Controller, controller_from_spec
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import Eq1Form, follower_targets, target_error
@@ -34,6 +34,24 @@ if TYPE_CHECKING:
     from fishmj.suite.episode import Episode
 
 SUITE = containers.TaggedTasks()
+CONTROLLERS_MODULE = "fishmj.controllers"  # where leader specs are resolved (see leader_from_spec)
+
+
+class Leader(Protocol):
+    """What the school tasks need of a scripted leader: a fishmj controller, for one."""
+
+    def reset(self) -> None: ...
+
+    def act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray: ...
+
+
+def leader_from_spec(spec: str) -> Leader:
+    """The leader controller named by ``spec`` (e.g. ``los``, ``pddpg``), built for the leader
+    role. Looked up by name at run time, as gymnasium finds an entry point: the task layer
+    names controllers without importing the layer above it."""
+    return importlib.import_module(CONTROLLERS_MODULE).controller_from_spec(spec, role="leader")
+
+
 # phi_sg RMSE / MAE and mean distance of followers over t in [10 s, 20 s] (Sec. 4.2.3)
 SQUARE_WINDOW_S: tuple[float, float] = tuple(paper()["results"]["square_metric_window_s"])
 
@@ -50,7 +68,7 @@ class School(TargetTask):
         eq1_form: Eq1Form = "rigid",
         start_jitter: tuple[float, float] = (0.1, np.deg2rad(5.0)),
         d_max: float = D_MAX_COOPERATIVE,
-        leader_controller: Controller | str | None = None,
+        leader_controller: Leader | str | None = None,
         random=None,
     ):
         if isinstance(layout, str):
@@ -67,7 +85,7 @@ class School(TargetTask):
             raise InputError(f"eq1_form={eq1_form!r}: expected 'rigid' or 'printed'")
         self.eq1_form = eq1_form
         if isinstance(leader_controller, str):
-            leader_controller = controller_from_spec(leader_controller, role="leader")
+            leader_controller = leader_from_spec(leader_controller)
         self.leader_controller = leader_controller
         roles = ["leader"] + ["follower"] * self.n_followers
         if leader_controller is None:
