@@ -74,7 +74,7 @@ def _layout(tmp_path):
 
 
 def _resume_dir(tmp_path, config=None, checkpoint=None):
-    cfg = TrainConfig(episodes=1, steps_per_episode=5, plant="analytic").to_dict()
+    cfg = TrainConfig(episodes=1, task_kwargs={"time_limit": 0.5}, plant="analytic").to_dict()
     text = json.dumps(cfg if config is None else config)
     (tmp_path / "config.json").write_text(text)
     if checkpoint is not None:
@@ -101,7 +101,7 @@ EVAL = [
     "--tasks",
     "fish/cruise",
     "--controllers",
-    "pddpg@np3",
+    "pddpg+np=3",
     "--policies",
     "{tmp}",
     "--out",
@@ -117,7 +117,7 @@ ROBUST = [
     "--axes",
     "plant",
     "--controllers",
-    "pddpg@np3",
+    "pddpg+np=3",
     "--policies",
     "{tmp}",
     "--out",
@@ -255,9 +255,9 @@ CASES = [
     ("eval-policy-wrong-shape", EVAL, lambda t, m: _misshaped(t / "leader_np3.npz"), "layer 0"),
     (
         "eval-policy-np7-missing",
-        [*EVAL[:4], "pddpg@np7", *EVAL[5:]],
+        [*EVAL[:4], "pddpg+np=7", *EVAL[5:]],
         lambda t, m: _policy(t / "leader_np3.npz"),
-        "pddpg@np7",
+        "pddpg+np=7",
     ),
     ("eval-policies-folder-missing", [*EVAL[:6], "{tmp}/none", *EVAL[7:]], None, "--policies"),
     (
@@ -274,7 +274,7 @@ CASES = [
     ),
     (
         "robustness-policy-np7-missing",
-        [*ROBUST[:7], "pddpg@np7", *ROBUST[8:]],
+        [*ROBUST[:7], "pddpg+np=7", *ROBUST[8:]],
         lambda t, m: _policy(t / "leader_np3.npz"),
         "leader_np7.npz",
     ),

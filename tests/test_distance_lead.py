@@ -50,10 +50,9 @@ def test_defaults_follow_the_policy_and_the_spec_sets_it():
     assert make_controller("pddpg", role="leader").distance_lead == 0  # eq (9)'s paper pair
     assert controller_from_spec("pddpg+lead=0").distance_lead == 0
     assert controller_from_spec("pddpg+lead=2.5", "leader").distance_lead == 2.5
-    with pytest.raises(InputError, match="distance_lead=-1.0"):
-        controller_from_spec("pddpg+lead=-1")
-    with pytest.raises(InputError, match="expected a number of periods"):
-        controller_from_spec("pddpg+lead=far")
+    for bad in ("pddpg+lead=-1", "pddpg+lead=far"):
+        with pytest.raises(InputError, match=r"\+lead expects a finite number >= 0"):
+            controller_from_spec(bad)
 
 
 def test_the_lead_closes_the_gap_on_a_school_cell():
@@ -74,4 +73,4 @@ def test_fishmj_run_takes_the_spec_and_names_a_bad_one(capsys):
     assert out["followers"][0]["controller"] == "pddpg+lead=0"
     assert 0 < out["followers"][0]["mean_distance_m"] < 1
     assert main([*args, "pddpg+lead=far"]) == 2
-    assert "pddpg+lead=far: expected a number of periods" in capsys.readouterr().err
+    assert "'pddpg+lead=far': +lead expects a finite number >= 0" in capsys.readouterr().err

@@ -44,5 +44,5 @@ def test_bad_selector_arguments():
         make_controller("selector", rule="coin")
     with pytest.raises(InputError, match="horizon"):
         make_controller("selector", horizon=0)
-    with pytest.raises(InputError, match="controller 'mpc'"):
+    with pytest.raises(InputError, match="primary 'mpc'"):
         make_controller("selector", primary="mpc")

@@ -22,7 +22,7 @@ def _cell(task: str, controller: str, time_limit: float = 3.0) -> dict:
     }
 
 
-@pytest.mark.parametrize("spec, predict", [("pddpg@np5", False), ("pddpg@np5+predict", True)])
+@pytest.mark.parametrize("spec, predict", [("pddpg+np=5+predict=off", False), ("pddpg+np=5", True)])
 def test_follow_cell_leader_is_the_controller_it_names(spec, predict):
     leader = cell_environment(_cell("school/follow", spec)).task.leader_controller
     assert isinstance(leader, PDDPGController) and leader.role == "leader"

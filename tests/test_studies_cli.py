@@ -63,7 +63,7 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
     assert main(args) == 0
     out = _json(capsys)
     # pddpg -> the N_p policies of --policies, with and without test-time prediction
-    assert out["controllers"] == ["los", "pddpg@np3", "pddpg@np3+predict"]
+    assert out["controllers"] == ["los", "pddpg+np=3+predict=off", "pddpg+np=3+predict"]
     # conditions: exact, mujoco (= lag 0), lag 0.15, lag 0.3 -> 4 plants x 3 controllers
     assert out["n_cells"] == len(out["cells"]) == 12
     assert out["n_errors"] == 0 and not out["errors"]
@@ -82,7 +82,7 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
 @pytest.mark.parametrize(
     "controllers, folder, needle",
     [
-        ("los,pddpg@np8", "policies", "leader_np8.npz: no such policy file"),
+        ("los,pddpg+np=8", "policies", "leader_np8.npz: no such policy file"),
         ("los,pddpg", "empty", "no PDDPG policy leader_npN.npz"),
     ],
 )
@@ -128,7 +128,7 @@ def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies):
                 "--tasks",
                 "fish/cruise,school/follow",
                 "--controllers",
-                "los,pddpg@np3",
+                "los,pddpg+np=3",
                 "--policies",
                 str(policies),
                 "--seeds",
@@ -146,11 +146,11 @@ def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies):
     )
     out = _json(capsys)
     assert out["n_cells"] == len(out["cells"]) == 2 * 2 * 2 and out["n_errors"] == 0
-    assert set(out["aggregate"]) == {"los", "pddpg@np3"}
+    assert set(out["aggregate"]) == {"los", "pddpg+np=3"}
     for a in out["aggregate"].values():
         assert a["iqm"]["ci_low"] <= a["iqm"]["value"] <= a["iqm"]["ci_high"]
     poi = {(p["x"], p["y"]): p["value"] for p in out["probability_of_improvement"]}
-    assert poi[("los", "pddpg@np3")] + poi[("pddpg@np3", "los")] == pytest.approx(1.0)
+    assert poi[("los", "pddpg+np=3")] + poi[("pddpg+np=3", "los")] == pytest.approx(1.0)
     los = sorted(c["score"] for c in out["cells"] if c["controller"] == "los")
     assert out["aggregate"]["los"]["mean"]["value"] == pytest.approx(np.mean(los))
     assert (tmp_path / "performance_profile.png").stat().st_size > 1000

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from fishmj.controllers.spec import POLICY_FILES, parse_spec
 from fishmj.errors import InputError
 from fishmj.validation import check_output_file
 
@@ -39,27 +40,23 @@ def write_csv(path: str | None, columns: list[str], rows: np.ndarray) -> None:
             fh.close()
 
 
-def study_controllers(args) -> tuple[list[str], Path | None]:
-    """A study's ``--controllers`` specs and ``--policies`` folder, checked: every PDDPG policy
-    they name is loaded for both roles now, so a missing or damaged file is an error naming
-    the spec rather than failed cells."""
-    from fishmj.studies.cells import build_controller, check_controller, is_variant
+def study_controllers(text: str, policies: str | None) -> tuple[list[str], Path | None]:
+    """A study's ``--controllers`` specs (canonical) and ``--policies`` folder, checked: every
+    PDDPG policy they name is loaded for both roles now, so a missing or damaged file is an
+    error naming the spec rather than failed cells."""
     from fishmj.studies.options import parse_list
 
-    policy_dir = Path(args.policies) if args.policies else None
+    policy_dir = Path(policies) if policies else None
     if policy_dir is not None and not policy_dir.is_dir():
-        raise InputError(f"--policies {args.policies}: no such folder")
-    specs = [
-        check_controller(c, "--controllers") for c in parse_list("--controllers", args.controllers)
-    ]
+        raise InputError(f"--policies {policies}: no such folder")
+    specs = [parse_spec(c, "--controllers") for c in parse_list("--controllers", text)]
     for spec in specs:
-        if spec == "pddpg" or is_variant(spec):
-            for role in ("leader", "follower"):
-                try:
-                    build_controller(spec, role, policy_dir)
-                except InputError as exc:
-                    raise InputError(f"--controllers {spec}: {exc}") from None
-    return specs, policy_dir
+        for role in ("leader", "follower") if spec.name in POLICY_FILES else ():
+            try:
+                spec.build(role, policy_dir)
+            except InputError as exc:
+                raise InputError(f"--controllers {spec}: {exc}") from None
+    return list(dict.fromkeys(map(str, specs))), policy_dir
 
 
 def print_json(obj: Any) -> None:

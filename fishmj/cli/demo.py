@@ -12,19 +12,22 @@ import sys
 import time
 
 from fishmj.cli.common import add_command, print_json
-from fishmj.cli.run import Mission, run_task
-from fishmj.controllers import spec_name
+from fishmj.cli.run import Mission, check_specs, run_task
+from fishmj.controllers import parse_spec
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
 from fishmj.resources import RENDERS
+from fishmj.runner import RANDOM
 from fishmj.validation import check_video_file
 
 
 def add_parser(sub) -> None:
     p = add_command(sub, "demo", "the main job: a rendered square school mission", run)
     p.add_argument("--plant", default="mujoco", help=f"one of {', '.join(PLANTS)}")
-    p.add_argument("--leader", default="pddpg")
-    p.add_argument("--followers", default="pddpg,nmpc", help="controllers of the two followers")
+    p.add_argument("--leader", default="pddpg", help="the leader's controller spec")
+    p.add_argument(
+        "--followers", default="pddpg,nmpc", help="controller specs of the two followers"
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default=str(RENDERS / "demo_square.mp4"), help="MP4 path")
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
@@ -33,7 +36,9 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     check_video_file("--out", args.out)
     t0 = time.perf_counter()
-    names = [args.leader, *args.followers.split(",")]
+    names = check_specs("--leader", [args.leader]) + check_specs(
+        "--followers", args.followers.split(",")
+    )
     result = run_task(Mission("school/square", args.plant, names), args.seed, 1, video=args.out)
     result["video"] = args.out
     result["wall_s"] = time.perf_counter() - t0
@@ -59,7 +64,7 @@ def print_comparison(result: dict) -> None:
     )
     for f in result["followers"]:
         c = f["controller"]
-        name = spec_name(c)
+        name = c if c == RANDOM else parse_spec(c).name
         key = name if name in ("pddpg", "nmpc") else None
         paper_vals = (
             [

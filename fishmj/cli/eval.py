@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from fishmj.cli.common import add_command, print_json, study_controllers
+from fishmj.controllers.spec import grammar
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS
 from fishmj.studies import evaluate
@@ -25,7 +26,8 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         default="pddpg,nmpc,los",
-        help="controller specs (pddpg: the shipped N_p = 5 policy; pddpg@npN[+predict])",
+        help="controller specs, e.g. pddpg (the shipped N_p = 5 policy), pddpg+np=3 "
+        "(--policies' leader_np3.npz), pddpg+predict=off, nmpc; " + grammar(),
     )
     p.add_argument("--tasks", default=",".join(evaluate.TASKS), help="DOMAIN/TASK list")
     p.add_argument("--plant", default="mujoco", help=f"one of {', '.join(PLANTS)}")
@@ -33,7 +35,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--policies",
         default=None,
-        help="folder of PDDPG policies {leader,follower}_npN.npz for pddpg@npN; None: the shipped",
+        help="folder of PDDPG policies {leader,follower}_npN.npz for pddpg+np=N; None: the shipped",
     )
     add_grid_arguments(p, out="runs/eval", seeds=evaluate.SEEDS)
 
@@ -43,7 +45,7 @@ def run(args) -> int:
         raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
     if args.reps < 100:
         raise InputError(f"--reps {args.reps}: expected >= 100")
-    controllers, policy_dir = study_controllers(args)
+    controllers, policy_dir = study_controllers(args.controllers, args.policies)
     s = evaluate.setup(
         controllers=controllers,
         quick=args.quick,

@@ -36,9 +36,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--pick",
         default=None,
-        metavar="CONTROLLER",
-        help="then let this follower controller (nmpc, pddpg, los) fly the best slot "
-        "and measure its saving against the same run without the wake",
+        metavar="SPEC",
+        help="then let this follower controller spec (e.g. nmpc, pddpg, los) fly the best "
+        "slot and measure its saving against the same run without the wake",
     )
     p.add_argument("--out", default="runs/formation", help="folder for formation.png")
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
@@ -77,11 +77,11 @@ def finding(result: dict) -> str:
 def run(args) -> int:
     if args.plant not in PLANTS:
         raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
-    from fishmj.controllers import CONTROLLERS
+    from fishmj.controllers import parse_spec
     from fishmj.studies import formation
 
-    if args.pick is not None and args.pick not in CONTROLLERS:
-        raise InputError(f"--pick {args.pick!r}: expected one of {', '.join(CONTROLLERS)}")
+    if args.pick is not None:
+        args.pick = str(parse_spec(args.pick, "--pick"))
 
     out = check_output_dir("--out", args.out)
     setup = formation.FormationSetup.default(args.quick, not args.no_wake, args.tail_hz, args.plant)

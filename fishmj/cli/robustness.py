@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import sys
-from argparse import Namespace
 from pathlib import Path
 
 from fishmj import suite
 from fishmj.cli.common import add_command, print_json, study_controllers
+from fishmj.controllers.spec import grammar
 from fishmj.errors import InputError
 from fishmj.studies import robustness
-from fishmj.studies.cells import check_controller, expand_controllers
+from fishmj.studies.cells import expand_controllers
 from fishmj.studies.grid import jsonable
 from fishmj.studies.options import add_grid_arguments, check_seeds, parse_list
 from fishmj.validation import check_output_dir
@@ -27,9 +27,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--controllers",
         default="pddpg,nmpc,los",
-        help="controller specs; pddpg = every shipped N_p policy (pddpg@npN) and, "
-        "for N_p > 0, with the analytic prediction at test time "
-        "(pddpg@npN+predict)",
+        help="controller specs; plain pddpg = every N_p policy of the policy folder without "
+        "(pddpg+np=N+predict=off) and, for N_p > 0, with the analytic prediction at test "
+        "time (pddpg+np=N+predict); " + grammar(),
     )
     p.add_argument("--tasks", default=",".join(robustness.TASKS), help="DOMAIN/TASK list")
     p.add_argument(
@@ -50,19 +50,13 @@ def study_policies(args) -> tuple[list[str], Path | None]:
     ``--policies`` folder, every policy they name loaded now as ``fishmj eval`` does: a missing
     or damaged file, or a ``--policies`` folder without a PDDPG policy, exits 2 naming it
     instead of running as failed cells."""
-    policy_dir = Path(args.policies) if args.policies else None
-    if args.policies and not policy_dir.is_dir():
-        raise InputError(f"--policies {args.policies}: no such folder")
-    specs = [
-        check_controller(c, "--controllers") for c in parse_list("--controllers", args.controllers)
-    ]
+    specs, policy_dir = study_controllers(args.controllers, args.policies)
     controllers = expand_controllers(specs, policy_dir)
     if policy_dir is not None and "pddpg" in controllers:
         raise InputError(
             f"--policies {args.policies}: no PDDPG policy leader_npN.npz for --controllers pddpg"
         )
-    study_controllers(Namespace(controllers=",".join(controllers), policies=args.policies))
-    return controllers, policy_dir
+    return study_controllers(",".join(controllers), args.policies)
 
 
 def run(args) -> int:

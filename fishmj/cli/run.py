@@ -9,7 +9,7 @@ from tqdm import tqdm
 
 from fishmj import suite
 from fishmj.cli.common import add_command, print_json
-from fishmj.controllers import CONTROLLERS, spec_name
+from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
 from fishmj.plants import PLANTS
@@ -29,10 +29,10 @@ def add_task_arguments(p, controller: str = DEFAULT_CONTROLLER) -> None:
     p.add_argument(
         "--controller",
         default=controller,
-        help=f"every agent-driven fish: one of {', '.join([*CONTROLLERS, RANDOM])}",
+        help=f"every agent-driven fish: a controller spec or {RANDOM}; {grammar()}",
     )
-    p.add_argument("--leader", default=None, help="school tasks: the leader's controller")
-    p.add_argument("--followers", default=None, help="school tasks: C1,C2,... per follower")
+    p.add_argument("--leader", default=None, help="school tasks: the leader's controller spec")
+    p.add_argument("--followers", default=None, help="school tasks: SPEC1,SPEC2,... per follower")
     p.add_argument("--plant", default="mujoco", help=f"one of {', '.join(PLANTS)}")
     p.add_argument(
         "--task-arg",
@@ -109,15 +109,23 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
 
 
+def check_specs(option: str, texts: list[str]) -> list[str]:
+    """``texts`` as canonical controller specs (or ``random``), else InputError naming
+    ``option``."""
+    return [t if t == RANDOM else str(parse_spec(t, option)) for t in texts]
+
+
 def controller_names(task, args) -> tuple[list[str], dict]:
     """Controller per agent-driven fish, and task kwargs (the scripted leader of school/follow)."""
-    known = [*CONTROLLERS, RANDOM]
     n_followers = getattr(task, "n_followers", 0)
-    leader = args.leader or args.controller
-    followers = args.followers.split(",") if args.followers else [args.controller] * n_followers
-    for name in [leader, *followers]:
-        if spec_name(name) not in known:
-            raise InputError(f"controller {name!r}: expected one of {', '.join(known)}")
+    (leader,) = check_specs(
+        "--leader" if args.leader else "--controller", [args.leader or args.controller]
+    )
+    followers = (
+        check_specs("--followers", args.followers.split(","))
+        if args.followers
+        else check_specs("--controller", [args.controller]) * n_followers
+    )
     if args.followers and len(followers) != n_followers:
         raise InputError(f"--followers {args.followers}: the task has {n_followers} followers")
     if n_followers == 0:

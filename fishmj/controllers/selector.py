@@ -23,13 +23,15 @@ from __future__ import annotations
 import numpy as np
 
 from fishmj.controllers.base import Controller, Role
+from fishmj.controllers.spec import parse_spec
 from fishmj.dynamics import rk4_step
 from fishmj.errors import InputError
 from fishmj.geometry import target_error
 
 
 class SelectorController(Controller):
-    """Chooses between two named controllers per step (see module docstring)."""
+    """Chooses between two controllers, each named by a spec (``pddpg+lead=0``), per step (see
+    module docstring)."""
 
     name = "selector"
 
@@ -45,8 +47,6 @@ class SelectorController(Controller):
         hold: int = 5,
         **kw,
     ):
-        from fishmj.controllers import make_controller
-
         super().__init__(role=role, **kw)
         if rule not in ("toggle", "event"):
             raise InputError(f"rule={rule!r}: expected 'toggle' or 'event'")
@@ -54,8 +54,10 @@ class SelectorController(Controller):
             raise InputError(f"horizon={horizon}: expected an integer >= 1")
         if not np.isfinite(overshoot_deg) or overshoot_deg < 0:
             raise InputError(f"overshoot_deg={overshoot_deg}: expected a finite angle >= 0")
-        self.primary = make_controller(primary, role=role, params=self.params, dt=self.dt)
-        self.secondary = make_controller(secondary, role=role, params=self.params, dt=self.dt)
+        self.primary = parse_spec(primary, "primary").build(role, params=self.params, dt=self.dt)
+        self.secondary = parse_spec(secondary, "secondary").build(
+            role, params=self.params, dt=self.dt
+        )
         self.rule, self.use_secondary = rule, bool(use_secondary)
         self.horizon, self.hold = int(horizon), int(hold)
         self.overshoot = np.deg2rad(overshoot_deg)

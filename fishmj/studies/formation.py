@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fishmj.controllers import make_controller
+from fishmj.controllers import controller_from_spec
 from fishmj.energy import cost_of_transport, distance_swum, episode_energy
 from fishmj.errors import InputError
 from fishmj.geometry import follower_targets, wrap_angle
@@ -197,7 +197,7 @@ def pick_slot(setup: FormationSetup, result: dict, controller: str) -> dict:
     best, u0 = result["best"], result["speed_m_s"]
     cot = {}
     for wake in (True, False):
-        ctrl = make_controller(controller, role="follower")
+        ctrl = controller_from_spec(controller, role="follower")
         ctrl.reset()
         cot[wake] = run_cell(
             replace(setup, wake=wake),

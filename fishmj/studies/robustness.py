@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
+from fishmj.controllers import parse_spec
 from fishmj.studies import plots
-from fishmj.studies.cells import VARIANT, default_time_limit, make_cell, run_cell
+from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
 
@@ -281,13 +282,13 @@ def n_p_effect(sens: dict[str, dict]) -> list[dict]:
     """The PDDPG variants' sensitivity rows by N_p (and test-time prediction), ascending."""
     rows = []
     for ctrl, v in sens.items():
-        m = VARIANT.fullmatch(ctrl)
-        if m:
+        options = parse_spec(ctrl).options
+        if "np" in options:
             rows.append(
                 {
                     "controller": ctrl,
-                    "n_p": int(m.group(1)),
-                    "predict_at_test": bool(m.group(2)),
+                    "n_p": options["np"],
+                    "predict_at_test": options.get("predict", True),  # PDDPG's default: on
                     "drop": v["exact"] - v["mean_mujoco_conditions"],
                 }
                 | v

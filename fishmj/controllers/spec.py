@@ -1,0 +1,199 @@
+"""Controller specs, the one way to name a controller: ``NAME[:POLICY_FILE][+OPTION[=VALUE]]...``.
+
+NAME is a registered controller (:data:`CONTROLLERS`); ``:POLICY_FILE`` is the
+policy a learned controller acts with; each ``+OPTION[=VALUE]`` is one entry of that
+controller's row of :data:`OPTIONS` and sets one constructor argument. Examples::
+
+    pddpg                          the shipped policy of the fish's role
+    pddpg:runs/x/policy_s0_np5.npz  that policy file
+    pddpg+lead=0                   distance lead 0 control periods
+    pddpg+np=3+predict=off         {role}_np3.npz of the policy folder, no test-time prediction
+    nmpc, los, selector
+
+Values: a flag's bare ``+NAME`` is on, ``=on``/``=off`` (true/false, yes/no) say it; numbers are
+finite and >= 0. A name, option or value the grammar does not know, an option the controller
+lacks or one given twice is an InputError naming the spec (exit 2 in the CLI). A path holding
+``+`` cannot be named here (pass it as ``policy=`` to ``make_controller``).
+
+A new option is one :class:`Option` in the controllers' rows: e.g. issue 30's ``+adapt`` for
+``nmpc`` and ``pddpg`` is ``"adapt": Option(bool, "adapt", ...)`` in both, once their
+constructors take ``adapt``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fishmj.controllers.base import Controller, Role
+from fishmj.errors import InputError
+from fishmj.validation import parse_value
+
+Value = bool | int | float
+GRAMMAR = "NAME[:POLICY_FILE][+OPTION[=VALUE]]..."
+
+# name -> "module:Class"; modules are imported on first use (torch and CasADi load slowly).
+CONTROLLERS: dict[str, str] = {
+    "los": "fishmj.controllers.los:LOSController",
+    "nmpc": "fishmj.controllers.nmpc:NMPCController",
+    "pddpg": "fishmj.controllers.pddpg:PDDPGController",
+    "selector": "fishmj.controllers.selector:SelectorController",
+}
+
+
+def make_controller(name: str, role: Role = "follower", **kwargs) -> Controller:
+    """Build the controller called ``name`` for ``role``; ``kwargs`` go to its constructor."""
+    if name not in CONTROLLERS:
+        raise InputError(f"controller {name!r}: expected one of {', '.join(CONTROLLERS)}")
+    module, cls = CONTROLLERS[name].split(":")
+    return getattr(importlib.import_module(module), cls)(role=role, **kwargs)
+
+
+@dataclass(frozen=True)
+class Option:
+    """One ``+NAME[=VALUE]``: its type (bool, int or float), the constructor argument it sets,
+    and, when the argument is not the value itself, ``resolve(value, role, policy_dir)``."""
+
+    type: type
+    argument: str
+    help: str
+    resolve: Callable[[Any, Role, Path | None], Any] | None = None
+
+
+def np_policy(n: int, role: Role, policy_dir: Path | None) -> Path:
+    """The policy trained with N_p = ``n`` for ``role``: ``{role}_np{n}.npz`` of ``policy_dir``
+    (None: the shipped policies); a follower without its own file uses the leader's (an N_p
+    study trains leaders only), which then swims with the leader's 0-6 N thrust range."""
+    from fishmj.controllers.pddpg import POLICY_DIR  # late: the PDDPG module loads slowly
+
+    folder = policy_dir or POLICY_DIR
+    own = folder / f"{role}_np{n}.npz"
+    return own if own.is_file() else folder / f"leader_np{n}.npz"
+
+
+POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
+OPTIONS: dict[str, dict[str, Option]] = {
+    "pddpg": {
+        "np": Option(int, "policy", "the policy folder's policy of N_p = N", np_policy),
+        "predict": Option(
+            bool, "predict_at_test", "Sec. 3.1.4's test-time prediction, on by default"
+        ),
+        "lead": Option(float, "distance_lead", "the distance lead in control periods"),
+    },
+}
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A parsed controller spec; ``str(spec)`` is its canonical text (options in registry
+    order, integral numbers without a decimal point)."""
+
+    name: str
+    policy: str | None = None
+    options: dict[str, Value] = field(default_factory=dict)
+
+    def __str__(self) -> str:
+        text = self.name + (f":{self.policy}" if self.policy else "")
+        for key in OPTIONS.get(self.name, {}):
+            if key in self.options:
+                text += _format(key, self.options[key])
+        return text
+
+    @property
+    def reads_policy_folder(self) -> bool:
+        """Whether an option is resolved against the policy folder (``np``)."""
+        return any(OPTIONS[self.name][k].resolve is not None for k in self.options)
+
+    def kwargs(self, role: Role, policy_dir: Path | None = None) -> dict[str, Any]:
+        """The constructor arguments the spec sets for a fish of ``role``; ``policy_dir`` is
+        the folder that options such as ``np`` read (None: the shipped policies)."""
+        out: dict[str, Any] = {"policy": self.policy} if self.policy else {}
+        for key, value in self.options.items():
+            opt = OPTIONS[self.name][key]
+            out[opt.argument] = opt.resolve(value, role, policy_dir) if opt.resolve else value
+        return out
+
+    def build(self, role: Role = "follower", policy_dir: Path | None = None, **kw) -> Controller:
+        """The controller for a fish of ``role``; ``kw`` are further constructor arguments."""
+        return make_controller(self.name, role=role, **self.kwargs(role, policy_dir), **kw)
+
+
+def parse_spec(text: str, option: str = "controller") -> Spec:
+    """The :class:`Spec` of ``text``, else InputError naming ``option`` and ``text``."""
+
+    def fail(why: str) -> InputError:
+        return InputError(f"{option} {text!r}: {why}")
+
+    head, *items = str(text).strip().split("+")
+    name, colon, policy = head.partition(":")
+    if name not in CONTROLLERS:
+        raise fail(f"expected {GRAMMAR}, NAME one of {', '.join(CONTROLLERS)}")
+    if colon and name not in POLICY_FILES:
+        raise fail(f"{name} takes no policy file")
+    if colon and not policy:
+        raise fail("no policy file after ':'")
+    known = OPTIONS.get(name, {})
+    options: dict[str, Value] = {}
+    for item in items:
+        key, eq, value = item.partition("=")
+        if not key:
+            raise fail("an empty option (expected +OPTION[=VALUE])")
+        if key not in known:
+            offer = f"its options: {', '.join(known)}" if known else "it takes none"
+            raise fail(f"{name} has no option {key!r} ({offer})")
+        if key in options:
+            raise fail(f"option {key!r} given twice")
+        options[key] = _value(known[key], value if eq else None, f"+{key}", fail)
+    setters = [k for k in options if known[k].argument == "policy"]
+    if (setters and colon) or len(setters) > 1:
+        raise fail("the policy is named twice (a policy file and an option, or two options)")
+    return Spec(name, policy or None, options)
+
+
+def _value(opt: Option, text: str | None, label: str, fail) -> Value:
+    """``text`` as ``opt``'s type (None: no ``=VALUE``)."""
+    if opt.type is bool:
+        value = True if text is None else parse_value(text)
+        if not isinstance(value, bool):
+            raise fail(f"{label} expects on or off")
+        return value
+    if text is None:
+        raise fail(f"{label} needs a value ({label}{_placeholder(opt)})")
+    value = parse_value(text)
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    ok = ok and math.isfinite(value) and value >= 0
+    if opt.type is int and not (ok and float(value).is_integer()):
+        raise fail(f"{label} expects an integer >= 0")
+    if not ok:
+        raise fail(f"{label} expects a finite number >= 0")
+    return opt.type(value)
+
+
+def _format(key: str, value: Value) -> str:
+    if isinstance(value, bool):
+        return f"+{key}" if value else f"+{key}=off"
+    return f"+{key}={int(value) if float(value).is_integer() else value!r}"
+
+
+def grammar() -> str:
+    """The grammar and every controller's options, for command-line help."""
+    rows = [
+        f"{name}: " + ", ".join(f"+{k}{_placeholder(o)} ({o.help})" for k, o in opts.items())
+        for name, opts in OPTIONS.items()
+    ]
+    return f"{GRAMMAR}, NAME one of {', '.join(CONTROLLERS)}; " + "; ".join(rows)
+
+
+def _placeholder(opt: Option) -> str:
+    return {bool: "[=on|off]", int: "=N", float: "=K"}[opt.type]
+
+
+def controller_from_spec(
+    spec: str | Spec, role: Role = "follower", policy_dir: Path | None = None
+) -> Controller:
+    """The controller ``spec`` names, for a fish of ``role`` (see :class:`Spec`)."""
+    return (spec if isinstance(spec, Spec) else parse_spec(spec)).build(role, policy_dir)
