@@ -9,7 +9,6 @@ import pytest
 
 from fishmj.cli import main as fishmj_main
 from fishmj.pddpg.sweep import done_onset
-from fishmj.studies import protocol
 
 
 @pytest.mark.parametrize(
@@ -37,7 +36,17 @@ def test_done_onset_tolerates_one_miss_in_a_thousand():
 def two_seed_log(tmp_path_factory):
     """log.csv of a real two-seed stacked training run (analytic plant, tiny budget)."""
     out = tmp_path_factory.mktemp("protocol") / "run"
-    argv = ["train", "--seed", "0,1", "--plant", "analytic", "--episodes", "3", "--steps", "25"]
+    argv = [
+        "train",
+        "--seed",
+        "0,1",
+        "--plant",
+        "analytic",
+        "--episodes",
+        "3",
+        "--task-arg",
+        "time_limit=2.5",
+    ]
     argv += ["--learning-starts", "20", "--batch-size", "16", "--out", str(out), "--no-progress"]
     assert fishmj_main(argv) == 0
     return out / "log.csv"
@@ -46,7 +55,9 @@ def two_seed_log(tmp_path_factory):
 def test_protocol_on_a_real_training_log(two_seed_log, tmp_path, capsys):
     with two_seed_log.open() as fh:
         rows = list(csv.DictReader(fh))
-    rc = protocol.main([str(two_seed_log), "--out", str(tmp_path), "--smooth", "2", "--json"])
+    rc = fishmj_main(
+        ["protocol", str(two_seed_log), "--out", str(tmp_path), "--smooth", "2", "--json"]
+    )
     assert rc == 0
     out = capsys.readouterr().out.strip().splitlines()
     result = json.loads(out[-1])
@@ -62,14 +73,14 @@ def test_protocol_on_a_real_training_log(two_seed_log, tmp_path, capsys):
 
 
 def test_protocol_refuses_a_seed_twice_and_a_missing_log(two_seed_log, capsys):
-    assert protocol.main([str(two_seed_log), str(two_seed_log)]) == 2
+    assert fishmj_main(["protocol", str(two_seed_log), str(two_seed_log)]) == 2
     assert "seed 0 is already in another log" in capsys.readouterr().err
-    assert protocol.main([str(two_seed_log.parent / "nope.csv")]) == 2
+    assert fishmj_main(["protocol", str(two_seed_log.parent / "nope.csv")]) == 2
     assert "no such training log" in capsys.readouterr().err
 
 
 def test_protocol_refuses_a_file_that_is_not_a_training_log(tmp_path, capsys):
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n")
-    assert protocol.main([str(bad)]) == 2
+    assert fishmj_main(["protocol", str(bad)]) == 2
     assert "not a fishmj training log" in capsys.readouterr().err

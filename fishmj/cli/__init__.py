@@ -1,9 +1,10 @@
 """The ``fishmj`` command: one sub-command per module in this package.
 
 Every module here that defines ``add_parser(subparsers)`` is a sub-command named after the
-module; it adds its parser with ``func`` set (see ``common.add_command``). Only the module of
-the command being run is imported (``fishmj --help`` imports them all), so a command pays for
-the libraries it uses and no others. User errors (``InputError``, and argparse's own) exit with
+module, ``_`` written ``-`` (``follower_table.py`` is ``fishmj follower-table``); it adds its
+parser with ``func`` set (see ``common.add_command``). Only the module of the command being run
+is imported (``fishmj --help`` imports them all), so a command pays for the libraries it uses
+and no others. User errors (``InputError``, and argparse's own) exit with
 status 2 and one stderr line.
 """
 
@@ -26,9 +27,9 @@ class Parser(argparse.ArgumentParser):
 
 
 def command_names() -> list[str]:
-    """Names of the sub-command modules (commands are named after their module)."""
+    """Names of the sub-commands (their modules' names, ``_`` written ``-``)."""
     return [
-        m.name
+        m.name.replace("_", "-")
         for m in pkgutil.iter_modules(__path__)
         if not m.name.startswith("_") and m.name != "common"
     ]
@@ -44,7 +45,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     names = [only] if only in command_names() else command_names()
     for name in names:
-        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+        importlib.import_module(f"{__name__}.{name.replace('-', '_')}").add_parser(sub)
     return parser
 
 

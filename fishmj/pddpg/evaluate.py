@@ -60,38 +60,3 @@ def circle(
         "laps": reached / len(env.task.tracker.points),
         "steady_distance_m": None if np.isnan(steady) else steady,
     }
-
-
-def main(argv: list[str] | None = None) -> None:
-    """``python -m fishmj.pddpg.evaluate POLICY``: both checks, with and without the test-time
-    prediction, one JSON line each."""
-    import argparse
-    import json
-
-    from fishmj.controllers.pddpg import PDDPGController
-
-    ap = argparse.ArgumentParser(description="fix-point success and circle following of a policy")
-    ap.add_argument("policy", help="policy .npz")
-    ap.add_argument("--role", choices=["leader", "follower"], default="leader")
-    ap.add_argument("--plant", default="mujoco")
-    ap.add_argument("--episodes", type=int, default=100)
-    ap.add_argument("--seed", type=int, default=12345)
-    a = ap.parse_args(argv)
-    for predict_at_test in (False, True):
-
-        def make(p: bool = predict_at_test) -> Controller:
-            return PDDPGController(role=a.role, policy=a.policy, predict_at_test=p)
-
-        print(
-            json.dumps(
-                {
-                    "predict_at_test": predict_at_test,
-                    "fix_point": fix_point(make, a.plant, a.episodes, a.seed),
-                    "circle": circle(make, a.plant),
-                }
-            )
-        )
-
-
-if __name__ == "__main__":
-    main()

@@ -2,14 +2,14 @@
 and eq-(1) form, with the same leader, scored by the paper's phi_sg RMSE / MAE over t in
 [10 s, 20 s] and the mean follower-target distance over that window.
 
-    python -m fishmj.studies.follower_table [--seeds N] [--first-seed S] [--plant-arg KEY=VALUE]
-        [--n-followers N] [--json]
+    fishmj follower-table [--followers SPEC,...] [--leader SPEC] [--seeds N] [--first-seed S]
+        [--plant-arg KEY=VALUE] [--n-followers N] [--json]
 
 Each cell (layout, plant, eq1_form, follower controller) runs ``seeds`` episodes (start jitter
 drawn from seeds ``first_seed``, ``first_seed + 1``, ...) with every follower of the layout
 driven by that controller and the leader by ``--leader`` (default ``pddpg``, the shipped
-leader). A follower spec is a controller name or ``pddpg[:PATH][+lead=K]`` (a policy file;
-the distance lead in control periods, ``controller_from_spec``). Figures are means over
+leader). Followers and leader are controller specs (:mod:`fishmj.controllers.spec`, e.g.
+``pddpg:PATH`` a policy file, ``pddpg+lead=0`` no distance lead). Figures are means over
 seeds and over the layout's followers (the progress lines and the JSON add how close each
 follower's centre comes to the leader's and the leader's slowest and top surge speed over the
 window: a follower that pushes the leader shows as a leader faster than it swims alone, one that
@@ -21,8 +21,6 @@ distance <= ``max_distance`` (0.6 m). ``--plant-arg`` sets a model knob of the M
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
 
@@ -30,17 +28,14 @@ import numpy as np
 
 from fishmj import metrics, suite
 from fishmj.controllers import Controller, controller_from_spec
-from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics
-from fishmj.mjcf import Knobs
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.school import SQUARE_WINDOW_S
-from fishmj.validation import check_seed, parse_key_values
 
 LAYOUTS = ("square", "triangle", "zigzag")
 PLANTS = ("analytic", "mujoco")
 FORMS = ("rigid", "printed")
-CONTROLLERS = ("pddpg", "nmpc", "los")
+FOLLOWERS = ("pddpg", "nmpc", "los")  # the default comparison, the first is compared
 
 
 def contact_figures(episode) -> tuple[list[float], float, float]:
@@ -240,86 +235,3 @@ def markdown(out: dict) -> str:
         ]
         lines.append(f"| {' | '.join(key)} | {' | '.join(figs)} | {'yes' if w['win'] else 'no'} |")
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        prog="python -m fishmj.studies.follower_table", description=__doc__.split("\n\n")[0]
-    )
-    p.add_argument(
-        "--followers",
-        default=",".join(CONTROLLERS),
-        help="comma list of follower specs, the first is the one compared",
-    )
-    p.add_argument("--leader", default="pddpg")
-    p.add_argument("--seeds", type=int, default=3)
-    p.add_argument(
-        "--first-seed",
-        type=int,
-        default=0,
-        help="seed of the first episode of each cell (+1 each); 0-2 are the ones the "
-        "shipped follower was chosen on",
-    )
-    p.add_argument("--layouts", default=",".join(LAYOUTS))
-    p.add_argument("--plants", default=",".join(PLANTS))
-    p.add_argument("--forms", default=",".join(FORMS))
-    p.add_argument(
-        "--time-limit",
-        type=float,
-        default=25.0,
-        help="s per episode (the metric window ends at 20 s)",
-    )
-    p.add_argument(
-        "--plant-arg",
-        action="append",
-        default=None,
-        metavar="KEY=VALUE",
-        help="a model knob of the MuJoCo plants (repeatable), e.g. fish_contacts=off",
-    )
-    p.add_argument(
-        "--n-followers",
-        type=int,
-        default=None,
-        help="each layout's first N followers (default: all); square's first is the paper's "
-        "(d_f 0.5 m, phi_f 135 deg)",
-    )
-    p.add_argument("--json", action="store_true")
-    args = p.parse_args(argv)
-    if args.seeds < 1:
-        raise SystemExit("--seeds: expected >= 1")
-    try:
-        check_seed("--first-seed", args.first_seed, count=args.seeds)
-        if args.n_followers is not None and args.n_followers < 1:
-            raise InputError(f"--n-followers {args.n_followers}: expected >= 1")
-        knobs = parse_key_values("--plant-arg", args.plant_arg or [], Knobs.__dataclass_fields__)
-        out = follower_table(
-            args.followers.split(","),
-            args.leader,
-            args.seeds,
-            args.layouts.split(","),
-            args.plants.split(","),
-            args.forms.split(","),
-            args.time_limit,
-            knobs=knobs,
-            n_followers=args.n_followers,
-            first_seed=args.first_seed,
-        )
-    except InputError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(markdown(out))
-    print(
-        f"cells won by {args.followers.split(',')[0]}: {out['cells_won']}/{out['cells_total']} "
-        f"(lowest phi_sg RMSE and mean distance <= {out['max_distance_m']} m; "
-        f"{args.seeds} seeds from {args.first_seed}, leader {args.leader}"
-        + (f", first {args.n_followers} follower(s)" if args.n_followers is not None else "")
-        + "".join(f", {k}={v}" for k, v in knobs.items())
-        + ")"
-    )
-    if args.json:
-        print(json.dumps(out))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -2,7 +2,7 @@
 N_p = 5): Fig. 3's panels over the seeds' training logs, and for each seed the episode where
 Done first appears and the one from which it holds, beside the paper's convergence episodes.
 
-    python -m fishmj.studies.protocol LOG.csv [LOG.csv ...] [--out DIR] [--smooth 10] [--json]
+    fishmj protocol LOG.csv [LOG.csv ...] [--out DIR] [--smooth 10] [--json]
 
 A log is a ``fishmj train`` log.csv (one or more seeds of one N_p). "Holds from" is the first
 episode from which Done is reached in at least 99.9% of the episodes to the end
@@ -12,9 +12,6 @@ full convergence around 3000 (its Fig. 3).
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -111,32 +108,3 @@ def markdown(result: dict) -> str:
         f"~{result['paper_first_convergence']}, full ~{result['paper_full_convergence']} episodes"
     )
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        prog="python -m fishmj.studies.protocol", description=__doc__.split("\n\n")[0]
-    )
-    p.add_argument("logs", nargs="+", type=Path, help="fishmj train log.csv files")
-    p.add_argument("--out", type=Path, default=None, help="write fig3.png here")
-    p.add_argument("--smooth", type=int, default=10, help="moving-average window of the curves")
-    p.add_argument("--json", action="store_true", help="last stdout line: the result as JSON")
-    args = p.parse_args(argv)
-    if args.smooth < 1:
-        print(f"error: --smooth {args.smooth}: expected >= 1", file=sys.stderr)
-        return 2
-    try:
-        result = protocol(args.logs, args.out, args.smooth)
-    except InputError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    print(markdown(result))
-    if result["figures"]:
-        print("figures: " + ", ".join(result["figures"]))
-    if args.json:
-        print(json.dumps(result))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
