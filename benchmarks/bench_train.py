@@ -276,28 +276,23 @@ def measure_end_to_end(
     those of them in ``ks``."""
     import tempfile
 
-    from fishmj.pddpg.config import follower_defaults
     from fishmj.pddpg.trainer import Trainer
 
     torch.set_num_threads(threads)  # the update rows' count (capped once, before they ran)
     g = torch.Generator().manual_seed(1)
     rows = []
-    for task in ("fixpoint", "follow"):
+    for label, task in (("fixpoint", "fish/cruise"), ("follow", "school/follow")):
         for k in sorted({1, 6} & set(ks)):
             for bf16 in flags:
-                extra = (
-                    dict(follower_defaults(), terminate_on_success=False)
-                    if task == "follow"
-                    else {}
-                )
+                role = "follower" if task == "school/follow" else "leader"
                 cfg = TrainConfig(
                     seeds=list(range(k)),
                     plant=plant,
+                    role=role,
                     task=task,
                     bf16=bf16,
                     learning_starts=BATCH,
                     lr=1e-3,
-                    **extra,
                 )
                 alone = _learner(k, bf16)
                 with tempfile.TemporaryDirectory() as out:
@@ -318,7 +313,7 @@ def measure_end_to_end(
                     )
                 rows.append(
                     {
-                        "task": task,
+                        "task": label,
                         "K": k,
                         "dtype": "bf16" if bf16 else "fp32",
                         "threads": threads,

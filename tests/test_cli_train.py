@@ -1,61 +1,56 @@
-"""``fishmj train``'s options are TrainConfig's fields, each with its doc and default."""
+"""``fishmj train``'s options are TrainConfig's fields, each with its help and default; the
+shipped policies' documented commands give the configs (and logs) they were trained with."""
 
 import dataclasses
+import json
+import shlex
+from pathlib import Path
 
+import numpy as np
 import pytest
 
-from fishmj.cli import build_parser
-from fishmj.cli._dataclass import field_docs
+from fishmj.cli import build_parser, main
 from fishmj.cli.train import config_from_args
+from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
+from fishmj.resources import data_path
+
+POLICIES = data_path("policies")
+# policies/README.md's command of the default follower (its log reproduces: its first rows)
+FOLLOWER = (
+    "--role follower --task school/follow --observation target_velocity "
+    "--task-arg keep_distance=0.45 --task-arg d_max=2 --task-arg leader_thrust_scale=0.7,0.92 "
+    "--predict-target velocity --plant mujoco --np 5 --seed 0 --episodes 450 --lr 1e-3 "
+    "--noise 0.2 --bf16 --checkpoint-every 10"
+)
 
 
 def _args(*argv):
     return build_parser("train").parse_args(["train", *argv])
 
 
-def test_every_field_is_an_option_with_a_doc():
-    docs = field_docs(TrainConfig)
+def test_every_field_is_an_option_with_its_help_and_default(capsys):
+    with pytest.raises(SystemExit):
+        _args("--help")
+    text = " ".join(capsys.readouterr().out.split())
     args = _args()
     for f in dataclasses.fields(TrainConfig):
         assert hasattr(args, f.name), f.name
-        assert docs.get(f.name) or f.metadata.get("help"), f"{f.name}: no doc comment"
+        assert " ".join(f.metadata["help"].split()) in text, f.name
+    assert "(default: 400,300)" in text and "(default: fish/cruise)" in text
 
 
 def test_defaults_give_the_default_config():
     assert config_from_args(_args()) == TrainConfig()
 
 
-def test_the_hand_written_names_still_work():
+def test_options_and_task_arguments():
     cfg = config_from_args(
         _args(
-            "--role",
-            "follower",
-            "--np",
-            "3,5",
-            "--seed",
-            "1,2",
-            "--lr",
-            "1e-3",
-            "--noise",
-            "0.2",
-            "--steps",
-            "30",
-            "--no-predictive-buffer",
-            "--no-terminate-on-success",
-            "--checkpoint-every",
-            "10",
-            "--learning-starts",
-            "5",
-            "--target-speed",
-            "0.3",
-            "--batch-size",
-            "8",
-            "--updates-per-step",
-            "2",
-            "--bf16",
-            "--hidden",
-            "16,8",
+            *("--role", "follower", "--np", "3,5", "--seed", "1,2", "--lr", "1e-3"),
+            *("--noise", "0.2", "--task-arg", "time_limit=3", "--no-predictive-buffer"),
+            *("--task-arg", "terminate_on_success=off", "--checkpoint-every", "10"),
+            *("--learning-starts", "5", "--batch-size", "8", "--bf16", "--hidden", "16,8"),
         )
     )
     assert (cfg.role, cfg.nps, cfg.seeds, cfg.lr, cfg.exploration_noise) == (
@@ -65,27 +60,108 @@ def test_the_hand_written_names_still_work():
         1e-3,
         0.2,
     )
-    assert (cfg.steps_per_episode, cfg.predictive_buffer, cfg.terminate_on_success) == (
-        30,
-        False,
-        False,
-    )
-    assert (cfg.checkpoint_every, cfg.learning_starts, cfg.target_speed, cfg.batch_size) == (
-        10,
-        5,
-        0.3,
-        8,
-    )
-    assert cfg.updates_per_step == 2 and cfg.bf16 and cfg.hidden == (16, 8)
-    assert cfg.d_max == 6.0  # the follower's default, not overridden
+    task = cfg.episode_task
+    assert (task.steps, task.terminate_on_success, cfg.predictive_buffer) == (30, False, False)
+    assert (cfg.checkpoint_every, cfg.learning_starts, cfg.batch_size) == (10, 5, 8)
+    assert cfg.bf16 and cfg.hidden == (16, 8)
+    assert cfg.d_max == 6.0  # the follower's default
+    assert config_from_args(_args("--role", "follower", "--task-arg", "d_max=3")).d_max == 3.0
 
 
-def test_follower_default_gives_way_to_an_explicit_value():
-    assert config_from_args(_args("--role", "follower", "--d-max", "3")).d_max == 3.0
+def test_follow_episodes_default_to_station_keeping_at_6_m():
+    cfg = config_from_args(_args("--task", "school/follow"))
+    assert cfg.d_max == 6.0 and not cfg.episode_task.terminate_on_success
+    assert cfg.episode_task.steps == 300 and cfg.episode_task.leader_controller == "pddpg"
 
 
-@pytest.mark.parametrize("argv", [["--hidden", "16"], ["--seed", "x"], ["--task", "nope"]])
+@pytest.mark.parametrize("argv", [["--hidden", "16"], ["--seed", "x"], ["--np", "1,y"]])
 def test_malformed_values_are_argparse_errors(argv):
     with pytest.raises(SystemExit) as exc:
         _args(*argv)
     assert exc.value.code == 2
+
+
+@pytest.mark.parametrize(
+    "argv, named",
+    [
+        (["--task", "nope"], "--task"),
+        (["--task-arg", "min_distance=2", "--task", "school/follow"], "min_distance"),
+        (["--task-arg", "spawn_low=2"], "spawn_low"),
+        (["--task-arg", "time_limit=-1"], "time_limit"),
+        (["--task", "school/follow", "--task-arg", "leader_controller=nmpc"], "leader_controller"),
+    ],
+)
+def test_bad_task_arguments_exit_2_naming_them(argv, named, tmp_path, capsys):
+    assert main(["train", "--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and named in err[0]
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in POLICIES.glob("paper_protocol/config*")))
+def test_shipped_configs_load_as_the_runs_they_were(name):
+    """The paper-protocol runs' config.json (written before the episodes were a suite task)
+    load as the fix-point runs they were."""
+    old = json.loads((POLICIES / "paper_protocol" / name).read_text())
+    cfg = TrainConfig.from_dict(old)
+    assert (cfg.task, cfg.d_max, cfg.lr, cfg.episodes, cfg.seeds) == (
+        "fish/cruise",
+        None,
+        1e-5,
+        3000,
+        old["seeds"],
+    )
+    assert cfg.episode_task.steps == 300 and cfg.episode_task.terminate_on_success
+    assert TrainConfig.from_dict(cfg.to_dict()) == cfg
+
+
+@pytest.mark.parametrize(
+    "field, value", [("reward", "time"), ("observation", "motion"), ("leader_in_plant", True)]
+)
+def test_configs_of_retired_options_fail_naming_them(field, value):
+    with pytest.raises(InputError, match=f"{field}.*retired"):
+        TrainConfig.from_dict({"task": "follow", field: value})
+
+
+def test_old_follow_config_migrates_to_school_follow():
+    cfg = TrainConfig.from_dict(
+        {
+            "role": "follower",
+            "task": "follow",
+            "steps_per_episode": 300,
+            "d_max": 2.0,
+            "keep_distance": 0.45,
+            "terminate_on_success": False,
+            "follow_leader": "pddpg",
+            "leader_thrust_scale": [0.7, 0.92],
+            "min_target_distance": 1.0,
+            "target_speed": 0.0,
+            "target_turn_prob": 0.01,
+        }
+    )
+    kwargs = {
+        "time_limit": 30.0,
+        "d_max": 2.0,
+        "keep_distance": 0.45,
+        "terminate_on_success": False,
+        "leader_controller": "pddpg",
+        "leader_thrust_scale": [0.7, 0.92],
+    }
+    assert cfg == TrainConfig(role="follower", task="school/follow", task_kwargs=kwargs)
+    task = cfg.episode_task
+    assert (task.steps, task.d_max, task.keep_distance, task.leader_thrust_scale) == (
+        300,
+        2.0,
+        0.45,
+        (0.7, 0.92),
+    )
+
+
+def test_follower_command_reproduces_the_shipped_log(tmp_path):
+    """policies/README.md's follower command at 2 episodes (the warm-up: no updates) gives the
+    first rows of ``policies/follower_np5_log.csv`` (bit for bit at 1e313b1 on the machine that
+    trained it; to float round-off of the last digit on others)."""
+    argv = shlex.split(FOLLOWER.replace("--episodes 450", "--episodes 2"))
+    assert main(["train", *argv, "--out", str(tmp_path), "--no-progress"]) == 0
+    got = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1)
+    shipped = np.loadtxt(Path(POLICIES / "follower_np5_log.csv"), delimiter=",", skiprows=1)
+    np.testing.assert_allclose(got, shipped[:2], rtol=1e-12, atol=0)

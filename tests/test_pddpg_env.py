@@ -3,16 +3,12 @@
 import math
 
 import numpy as np
-import pytest
 import torch
-from dm_control.utils import rewards
 
 from fishmj.dynamics import rk4_step
-from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv, draw_episode
 from fishmj.pddpg.observation import observe, observe_as, to_torques
-from fishmj.suite.common import SHAPING_SPEED
 
 
 def test_normalisation_and_reward_by_hand():
@@ -31,42 +27,6 @@ def test_normalisation_and_reward_by_hand():
     expected = -0.4 * abs(dn) - 0.4 * abs(pn) - 0.2 * abs(pn - obs[1])
     assert np.allclose(tr["next_obs"][0], [dn, pn])
     assert math.isclose(tr["reward"][0], expected, rel_tol=1e-12)
-
-
-def test_motion_observation_by_hand():
-    # Fish facing +y (phi = pi/2) moving (u, v, r) = (0.2, -0.05, 1.5); target moving +x at 0.1.
-    state = np.array([1.0, 1.0, math.pi / 2, 0.2, -0.05, 1.5])
-    target, vel = np.array([4.0, 5.0]), np.array([0.1, 0.0])
-    obs = observe_as("motion", state, target, 10.0, vel)
-    base = observe(state, target, d_max=10.0)
-    body = [0.0, -0.1]  # +x in a frame facing +y
-    expected = [*base, *(10 * np.array(body) / 0.5), 10 * 0.2 / 0.5, 10 * -0.05 / 0.5, 10 * 1.5 / 5]
-    assert np.allclose(obs, expected)
-    assert np.allclose(observe_as("velocities", state, target, 10.0, vel), expected[:6])
-    assert np.allclose(observe_as("paper", state, target, 10.0, vel), base)
-    cfg = TrainConfig(nps=[0], plant="analytic", observation="motion")
-    env = FixPointEnv(cfg, [torch.Generator().manual_seed(0)])
-    env.plants[0].reset(state)
-    env.targets[0], env.d_max[0] = target, 10.0
-    assert env.obs().shape == (1, cfg.obs_dim) == (1, 7)
-    assert np.allclose(env.obs()[0, -3:], expected[-3:])
-
-
-def test_leader_proximity_by_hand():
-    """The unit vector to the leader in the fish's body frame, times 10 (1 - distance / 1.5 m),
-    and zero from 1.5 m on."""
-    from fishmj.pddpg.observation import NEAR, leader_proximity
-
-    state = np.array([1.0, 1.0, math.pi / 2, 0.0, 0.0, 0.0])  # facing +y
-    ahead = leader_proximity(state, np.array([1.0, 1.6]))  # 0.6 m straight ahead
-    assert np.allclose(ahead, [10 * (1 - 0.6 / NEAR), 0.0])
-    left = leader_proximity(state, np.array([0.7, 1.0]))  # 0.3 m to the fish's left (-x)
-    assert np.allclose(left, [0.0, 10 * (1 - 0.3 / NEAR)])
-    assert np.allclose(leader_proximity(state, np.array([1.0, 1.0 + NEAR + 0.1])), 0.0)
-    obs = observe_as("leader", state, np.array([4.0, 5.0]), 10.0, np.zeros(2), np.array([1.0, 1.6]))
-    assert obs.shape == (6,) and np.allclose(obs[4:], ahead)
-    with pytest.raises(InputError, match="leader"):
-        observe_as("leader", state, np.array([4.0, 5.0]), 10.0, np.zeros(2))
 
 
 def test_bilateral_thrust_correction():
@@ -142,7 +102,7 @@ def test_success_is_terminal_and_leaving_the_pool_is_not():
 
 def test_station_keeping_option_does_not_end_at_the_target():
     env = FixPointEnv(
-        TrainConfig(nps=[5], plant="analytic", terminate_on_success=False),
+        TrainConfig(nps=[5], plant="analytic", task_kwargs={"terminate_on_success": False}),
         [torch.Generator().manual_seed(1)],
     )
     env.plants[0].reset(np.array([5.9, 6.0, 0.0, 0.3, 0.0, 0.0]))
@@ -159,19 +119,14 @@ def test_predictive_buffer_switch_off_stores_the_real_step():
     assert not tr["predicted"][0] and np.array_equal(tr["next_obs"][0], real)
 
 
-def test_moving_target_moves_turns_and_stays_in_the_spawn_square():
-    cfg = TrainConfig(
-        plant="analytic", target_speed=0.3, target_turn_prob=0.2, terminate_on_success=False
-    )
-    env = FixPointEnv(cfg, [torch.Generator().manual_seed(3)])
-    start = env.targets.copy()
-    headings = set()
-    for _ in range(200):
-        env.step(np.zeros((1, 2)))
-        assert np.all(env.targets >= cfg.spawn_low) and np.all(env.targets <= cfg.spawn_high)
-        assert math.isclose(np.hypot(*env.target_vel[0]), 0.3)
-        headings.add(tuple(np.round(env.target_vel[0], 6)))
-    assert not np.allclose(env.targets, start) and len(headings) > 2
+def test_target_velocity_observation_by_hand():
+    # Fish facing +y (phi = pi/2); target moving +x at 0.1 m/s: -0.1 m/s sideways in its frame.
+    state = np.array([1.0, 1.0, math.pi / 2, 0.2, -0.05, 1.5])
+    target, vel = np.array([4.0, 5.0]), np.array([0.1, 0.0])
+    base = observe(state, target, d_max=10.0)
+    expected = [*base, 0.0, 10 * -0.1 / 0.5]
+    assert np.allclose(observe_as("target_velocity", state, target, 10.0, vel), expected)
+    assert np.allclose(observe_as("paper", state, target, 10.0, vel), base)
 
 
 def test_static_targets_draw_no_extra_random_numbers():
@@ -179,30 +134,6 @@ def test_static_targets_draw_no_extra_random_numbers():
     FixPointEnv(TrainConfig(plant="analytic"), [g1])
     draw_episode(TrainConfig(), g2)
     assert torch.rand(1, generator=g1).item() == torch.rand(1, generator=g2).item()
-
-
-def test_time_reward_by_hand_on_the_predicted_state():
-    """reward="time": the suite's per-step reward of the stored next state, less 1, plus the
-    progress in units of SHAPING_SPEED * dt, on the N_p-step prediction like eq (10)."""
-    a = np.array([[0.2, 0.9]])
-    torques = to_torques(a[0], 3.0, 6.0)
-    env, s_t = _env_at(math.radians(40.0), n_p=5, reward="time")
-    tr = env.step(a)
-    pred = s_t
-    for _ in range(5):
-        pred = rk4_step(pred, torques)
-    assert tr["predicted"][0]
-    d0 = math.hypot(6 - s_t[0], 6 - s_t[1])
-    d1 = math.hypot(6 - pred[0], 6 - pred[1])
-    phi1 = math.atan2(6 - pred[1], 6 - pred[0]) - pred[2]
-    close = rewards.tolerance(d1, bounds=(0.0, 0.3), margin=2.0, sigmoid="gaussian")
-    expected = close * (3 + math.cos(phi1)) / 4 - 1 + (d0 - d1) / (SHAPING_SPEED * 0.1)
-    assert math.isclose(tr["reward"][0], expected, rel_tol=1e-12)
-
-
-def test_time_reward_is_for_fixpoint_episodes_only():
-    with pytest.raises(InputError, match="reward"):
-        TrainConfig(reward="time", task="follow")
 
 
 def test_each_plant_state_is_observed_once():

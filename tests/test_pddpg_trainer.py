@@ -2,7 +2,6 @@
 and the ``fishmj train`` command end to end."""
 
 import copy
-import dataclasses
 import json
 import os
 import signal
@@ -25,7 +24,7 @@ from fishmj.pddpg.trainer import Trainer
 
 TINY = dict(
     episodes=3,
-    steps_per_episode=40,
+    task_kwargs={"time_limit": 4.0},
     learning_starts=30,
     batch_size=32,
     lr=1e-3,
@@ -129,26 +128,6 @@ def test_update_equals_autograd_update(bf16):
             assert torch.allclose(p, r, rtol=1e-5, atol=1e-6)
 
 
-def test_target_noise_is_clipped_per_slot_and_smooths_the_critic_target():
-    """TD3's target policy smoothing: N(0, 0.2^2) clipped to +-0.5, drawn from each slot's own
-    generator (a slot's draws do not depend on the others), and it changes the critic's step
-    (0, the default, is the paper's DDPG)."""
-    torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0, 1], lr=1e-3, target_noise=0.2)
-    agent = DDPG(cfg, [torch.Generator().manual_seed(s) for s in (5, 6)])
-    alone = DDPG(TrainConfig(seeds=[0], target_noise=0.2), [torch.Generator().manual_seed(5)])
-    noise = agent._target_noise(torch.Size([2, 4096, 2]))
-    assert noise.abs().max() <= 0.5 + 1e-7 and 0.17 < noise.std() < 0.2
-    assert torch.equal(noise[0], alone._target_noise(torch.Size([1, 4096, 2]))[0])
-    b = _random_batch(torch.Generator().manual_seed(7), 2)
-    plain = DDPG(
-        dataclasses.replace(cfg, target_noise=0.0),
-        [torch.Generator().manual_seed(s) for s in (5, 6)],
-    )
-    smooth = DDPG(cfg, [torch.Generator().manual_seed(s) for s in (5, 6)])
-    assert not torch.equal(plain.update(b)[0], smooth.update(b)[0])
-
-
 def test_bf16_agent_state_dict_round_trip():
     """A bf16 agent loaded from another's state dict continues with the same numbers (its bf16
     weight copies are refreshed from the loaded fp32 weights)."""
@@ -179,10 +158,9 @@ def test_stacked_run_matches_single_run_curve(tmp_path):
         assert np.allclose(rows[rows[:, 0] == k][:, 1:], _log(tmp_path / f"s{k}")[:, 1:], rtol=1e-4)
 
 
-@pytest.mark.parametrize("target_noise", [0.0, 0.2])
-def test_resume_in_process_continues_identically(tmp_path, target_noise):
+def test_resume_in_process_continues_identically(tmp_path):
     torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0, 1], target_noise=target_noise, **TINY)
+    cfg = TrainConfig(seeds=[0, 1], **TINY)
     Trainer(cfg, tmp_path / "full").run(progress=False)
     part = Trainer(cfg, tmp_path / "cut")
     assert part.run(max_steps=57, progress=False) == "interrupted"
@@ -199,8 +177,8 @@ def _train_cmd(out: Path, *extra: str) -> list[str]:
         "train",
         "--episodes",
         "6",
-        "--steps",
-        "40",
+        "--task-arg",
+        "time_limit=4",
         "--learning-starts",
         "30",
         "--batch-size",
@@ -270,8 +248,8 @@ def test_train_command_tiny_budget(tmp_path, capsys):
             "follower",
             "--episodes",
             "2",
-            "--steps",
-            "30",
+            "--task-arg",
+            "time_limit=3",
             "--learning-starts",
             "20",
             "--batch-size",
@@ -329,15 +307,3 @@ def test_bf16_on_a_cpu_without_native_bf16_is_warned(capsys, monkeypatch):
     monkeypatch.setattr(torch.backends.cpu, "get_cpu_capability", lambda: "AVX512")
     warn_emulated_bf16(True)
     assert capsys.readouterr().err == ""
-
-
-def test_snapshots_keep_the_actor_at_each_interval(tmp_path):
-    """``snapshot_every`` keeps each slot's actor every N episodes; the last snapshot is the
-    policy the run ends with, and an earlier one differs from it."""
-    Trainer(TrainConfig(seeds=[0, 1], snapshot_every=1, **TINY), tmp_path).run(progress=False)
-    for seed in (0, 1):
-        snaps = sorted((tmp_path / "snapshots").glob(f"policy_s{seed}_np5_ep*.npz"))
-        assert [s.name for s in snaps] == [f"policy_s{seed}_np5_ep{e}.npz" for e in (1, 2, 3)]
-        final = tmp_path / f"policy_s{seed}_np5.npz"
-        assert _same_policy(snaps[-1], final)
-        assert not _same_policy(snaps[1], final)

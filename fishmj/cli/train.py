@@ -2,31 +2,43 @@
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import json
+import typing
 from pathlib import Path
+from typing import Any, Literal, get_args, get_origin
 
 import torch
 
-from fishmj.cli._dataclass import add_dataclass_options, dataclass_kwargs, explicit
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
-from fishmj.pddpg.config import TrainConfig, follower_defaults
+from fishmj.pddpg.config import TrainConfig
+from fishmj.pddpg.tasks import TASKS
 from fishmj.plants import PLANTS
-from fishmj.validation import check_output_dir, check_seed, read_text
+from fishmj.validation import check_output_dir, check_seed, parse_key_values, read_text
 
-# Short names kept from the hand-written options (the field's own --field-name works too).
+# Option strings of a field other than its --field-name (the first shows first in --help).
 OPTION_NAMES = {
     "seeds": ["--seed", "--seeds"],
     "nps": ["--np", "--nps"],
-    "steps_per_episode": ["--steps", "--steps-per-episode"],
     "exploration_noise": ["--noise", "--exploration-noise"],
+    "task_kwargs": ["--task-arg"],
 }
 
 
 def add_parser(sub) -> None:
     p = add_command(sub, "train", "train PDDPG (Algorithm 1); logs and checkpoints into --out", run)
-    add_dataclass_options(p, TrainConfig, OPTION_NAMES)  # every TrainConfig field, documented
+    defaults = TrainConfig()
+    hints = typing.get_type_hints(TrainConfig)
+    for f in dataclasses.fields(TrainConfig):
+        flags = OPTION_NAMES.get(f.name, [f"--{f.name.replace('_', '-')}"])
+        p.add_argument(
+            *flags,
+            dest=f.name,
+            help=f.metadata["help"],
+            **_kind(hints[f.name], getattr(defaults, f.name)),
+        )
     p.add_argument("--out", default="runs/train", help="output folder")
     p.add_argument(
         "--resume",
@@ -40,14 +52,45 @@ def add_parser(sub) -> None:
     p.add_argument("--json", action="store_true", help="last stdout line: the run summary as JSON")
 
 
+def _kind(tp: Any, default: Any) -> dict[str, Any]:
+    """argparse keywords of a TrainConfig field of type ``tp``: its parser and its default as
+    the command line writes it."""
+    if tp is bool:
+        return {"action": argparse.BooleanOptionalAction, "default": default}
+    if get_origin(tp) is Literal:
+        return {"choices": list(get_args(tp)), "default": default}
+    if tp is dict:  # task_kwargs: KEY=VALUE items, checked against the task's arguments
+        return {"action": "append", "metavar": "KEY=VALUE", "default": []}
+    if get_origin(tp) in (list, tuple):
+        args = get_args(tp)
+        length = len(args) if get_origin(tp) is tuple else None
+        shown = ",".join(map(str, default))
+        return {"type": _comma_list(args[0], length), "metavar": "V,V,...", "default": shown}
+    return {"type": tp, "default": default}
+
+
+def _comma_list(item: type, length: int | None):
+    """A comma-list converter (its name shows in argparse's one-line error)."""
+
+    def parse(text: str) -> list:
+        values = [item(v) for v in text.split(",")]  # ValueError -> argparse's one-line error
+        if length is not None and len(values) != length:
+            raise ValueError(text)
+        return values
+
+    parse.__name__ = f"comma-separated list of {f'{length} ' if length else ''}{item.__name__}"
+    return parse
+
+
 def config_from_args(args) -> TrainConfig:
-    """The TrainConfig an argument namespace asks for (the follower's defaults where the
-    options leave the defaults)."""
+    """The TrainConfig an argument namespace asks for."""
     if args.plant not in PLANTS:
         raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
-    kw = dataclass_kwargs(args, TrainConfig)
-    if args.role == "follower":
-        kw |= {k: v for k, v in follower_defaults().items() if not explicit(args, TrainConfig, k)}
+    if args.task not in TASKS:
+        raise InputError(f"--task {args.task!r}: expected one of {', '.join(TASKS)}")
+    kw = {f.name: getattr(args, f.name) for f in dataclasses.fields(TrainConfig)}
+    names = [f.name for f in dataclasses.fields(TASKS[args.task])]
+    kw["task_kwargs"] = parse_key_values("--task-arg", args.task_kwargs or [], names)
     for s in kw["seeds"]:
         check_seed("--seed", s)
     return TrainConfig(**kw)
@@ -85,7 +128,7 @@ def _same_kind(value, default) -> bool:
     for lists and tuples, None only where None is the default)."""
     if default is None:
         return value is None or (isinstance(value, int | float) and not isinstance(value, bool))
-    if isinstance(default, bool) or isinstance(default, str):
+    if isinstance(default, bool | str | dict):
         return type(value) is type(default)
     if isinstance(default, int | float):
         return isinstance(value, int | float) and not isinstance(value, bool)
@@ -112,7 +155,7 @@ def run(args) -> int:
     out = check_output_dir("--out", args.out)
     if args.resume:
         cfg = resumed_config(out / "config.json")
-        if explicit(args, TrainConfig, "episodes"):
+        if args.episodes != TrainConfig().episodes:
             cfg = extended(cfg, args.episodes)
         try:
             trainer = Trainer(cfg, out, resume=True)

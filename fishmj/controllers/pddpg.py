@@ -53,7 +53,6 @@ from fishmj.pddpg.observation import (
     lead_distance,
     observe_as,
     predict,
-    predicted_leader,
     predicted_target,
     to_torques,
 )
@@ -145,8 +144,7 @@ class PDDPGController(Controller):
         return np.tanh(x[..., 0, :])
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
-        leader = None if self.leader is None else self.leader[None]
-        return _act_rows([self], state[None], target[None], leader)[0]
+        return _act_rows([self], state[None], target[None])[0]
 
     @classmethod
     def act_group(
@@ -163,13 +161,11 @@ class PDDPGController(Controller):
         if len(controllers) == 1 or any(c._settings != first._settings for c in controllers):
             return super().act_group(controllers, states, targets, leaders)
         accepted = [c._accept(*row) for c, *row in zip(controllers, states, targets, leaders)]
-        seen = [c.leader for c in controllers]
         t0 = time.perf_counter()
         rows = _act_rows(
             list(controllers),
             np.array([a[0] for a in accepted]),
             np.array([a[1] for a in accepted]),
-            None if any(lead is None for lead in seen) else np.array(seen),
         )
         elapsed = (time.perf_counter() - t0) / len(controllers)
         return np.stack([c._record(a, elapsed) for c, a in zip(controllers, rows)])
@@ -189,22 +185,12 @@ class PDDPGController(Controller):
         )
 
 
-def _act_rows(
-    ctrls: list[PDDPGController],
-    states: np.ndarray,
-    targets: np.ndarray,
-    leaders: np.ndarray | None,
-) -> np.ndarray:
+def _act_rows(ctrls: list[PDDPGController], states: np.ndarray, targets: np.ndarray) -> np.ndarray:
     """Torques (n, 2) of controllers ``ctrls`` (one policy and settings: ``_settings``) for
-    states (n, 6), targets (n, 2) and their leaders (n, 6) or None, each keeping its memory
-    (target velocity, eq (8)'s d_max, the last action): Sec. 3.1.4's test-time prediction for
-    the fish turning faster than the threshold, eq (9), the distance lead, the actor."""
+    states (n, 6) and targets (n, 2), each keeping its memory (target velocity, eq (8)'s d_max,
+    the last action): Sec. 3.1.4's test-time prediction for the fish turning faster than the
+    threshold, eq (9), the distance lead, the actor."""
     c = ctrls[0]
-    if c.observation == "leader" and leaders is None:
-        raise InputError(
-            f"{c.policy_path.name}: its 'leader' observation needs the leader's state "
-            "(school tasks give it; act(state, target, leader))"
-        )
     velocity = np.array([k._velocity.update(t) for k, t in zip(ctrls, targets)])
     for k, state, target in zip(ctrls, states, targets):
         if k._target is None or not np.array_equal(target, k._target):
@@ -212,14 +198,11 @@ def _act_rows(
             k._d_max = k.fixed_d_max or d_max_from_start(state[:2], target)
     d_max = np.array([k._d_max for k in ctrls])
     seen, seen_target = states.copy(), targets.copy()
-    seen_leader = None if leaders is None else leaders[:, :2].copy()
     turning = np.abs(states[:, 5]) > c.yaw_threshold if c.predict_at_test and c.n_p > 0 else []
     for i in np.flatnonzero(turning):  # one fish at a time: the one-fish RK4 path's numbers
         seen[i] = predict(states[i], ctrls[i]._last_torques, c.n_p, c.params, c.dt)
         seen_target[i] = predicted_target(targets[i], velocity[i], c.n_p, c.predict_target, c.dt)
-        if leaders is not None:  # the leader moves on like the target
-            seen_leader[i] = predicted_leader(leaders[i], c.n_p, c.predict_target, c.dt)
-    obs = observe_as(c.observation, seen, seen_target, d_max, velocity, seen_leader)
+    obs = observe_as(c.observation, seen, seen_target, d_max, velocity)
     if c.distance_lead:
         obs = lead_distance(obs, seen, seen_target, velocity, d_max, c.distance_lead, c.dt)
     torques = to_torques(

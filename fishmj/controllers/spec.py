@@ -78,7 +78,9 @@ def np_policy(n: int, role: Role, policy_dir: Path | None) -> Path:
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
     "pddpg": {
-        "np": Option(int, "policy", "the policy folder's policy of N_p = N", np_policy),
+        "np": Option(
+            int, "policy", "{role}_npN.npz of --policies or the shipped folder", np_policy
+        ),
         "predict": Option(
             bool, "predict_at_test", "Sec. 3.1.4's test-time prediction, on by default"
         ),

@@ -1,13 +1,12 @@
 """DDPG learner of K stacked slots: actor, critic, their targets, Adam, one update step.
 
 The update is the textbook DDPG one (critic to the one-step TD target, actor up the critic's
-gradient, Polyak-averaged targets), with TD3's target policy smoothing as an option
-(``TrainConfig.target_noise``, off by default); per-slot losses are means over that slot's
-batch and their sum is minimised, so slot gradients stay independent. Speed measures that do
-not change the numbers a slot computes: gradients by the explicit chain rule
-(``networks.backward``: no autograd graph, no critic weight gradients in the actor step, no
-zero_grad), bf16 weight copies refreshed once per step (fp32 master weights), fused Adam and
-``torch._foreach_lerp_`` soft updates. ``benchmarks/bench_train.py`` records what each bought.
+gradient, Polyak-averaged targets); per-slot losses are means over that slot's batch and their
+sum is minimised, so slot gradients stay independent. Speed measures that do not change the
+numbers a slot computes: gradients by the explicit chain rule (``networks.backward``: no
+autograd graph, no critic weight gradients in the actor step, no zero_grad), bf16 weight copies
+refreshed once per step (fp32 master weights), fused Adam and ``torch._foreach_lerp_`` soft
+updates. ``benchmarks/bench_train.py`` records what each bought.
 """
 
 from __future__ import annotations
@@ -25,7 +24,6 @@ class DDPG:
 
     def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):
         self.cfg = cfg
-        self.gens = generators  # per slot; target_noise draws from them
         self.actor = nets.init_mlp(nets.actor_sizes(cfg.hidden, cfg.obs_dim), generators)
         self.critic = nets.init_mlp(nets.critic_sizes(cfg.hidden, cfg.obs_dim), generators)
         self.actor_target = [p.detach().clone() for p in self.actor]
@@ -62,12 +60,9 @@ class DDPG:
         return critic_loss, actor_loss
 
     def _critic_step(self, b: dict[str, torch.Tensor]) -> torch.Tensor:
-        """Critic to y = r + gamma (1 - done) Q'(s', mu'(s') [+ clipped noise]); per-slot MSE
-        (K,)."""
+        """Critic to y = r + gamma (1 - done) Q'(s', mu'(s')); per-slot MSE (K,)."""
         low = self._low
         next_act = nets.actor(low["actor_target"], b["next_obs"])
-        if self.cfg.target_noise > 0:
-            next_act = (next_act + self._target_noise(next_act.shape)).clamp(-1.0, 1.0)
         q_next = nets.critic(low["critic_target"], b["next_obs"], next_act)
         y = b["reward"] + self.cfg.gamma * (1.0 - b["terminal"]) * q_next
         q, inputs = nets.forward(low["critic"], torch.cat([b["obs"], b["act"]], dim=-1))
@@ -91,13 +86,6 @@ class DDPG:
         self._step(self.actor, grads, self.actor_opt)
         self._sync("actor")
         return -q.float().mean(dim=(1, 2))
-
-    def _target_noise(self, shape: torch.Size) -> torch.Tensor:
-        """TD3's smoothing noise (K, B, 2): N(0, target_noise^2) per slot from its generator,
-        clipped to +-2.5 target_noise (TD3's 0.2 and 0.5)."""
-        sigma = self.cfg.target_noise
-        noise = torch.stack([torch.randn(shape[1:], generator=g) for g in self.gens])
-        return (sigma * noise).clamp(-2.5 * sigma, 2.5 * sigma)
 
     @staticmethod
     def _step(params: Params, grads: Params, opt: torch.optim.Optimizer) -> None:

@@ -1,19 +1,15 @@
 """Follow episodes for K slots: a follower chasing the eq (1) point of a leader on a mission.
 
+The training task ``school/follow`` (its arguments: ``fishmj.pddpg.tasks.FollowEpisodes``).
 Each episode draws a mission from the suite's generator (``fishmj.suite.missions``, seeded from
 the slot's torch generator so the slot's RNG stays the only state): the leader's start, its
 waypoints, the follower offset (d_f, phi_f), the eq (1) form and the follower's start. The
 leader is the analytic model (eqs 2-7, one RK4 control period per step) driven by
-``cfg.follow_leader`` on its waypoints (switching at 0.3 m) with its thrust scaled by a drawn
-factor; after every plant step of the follower the leader steps too and the follower's target
-becomes eq (1) at the leader's new pose. There is no end at success (station keeping to the
-step limit; use ``terminate_on_success=False``); leaving the pool truncates as in fix-point
+``leader_controller`` on its waypoints (switching at 0.3 m) with its thrust scaled by a factor
+drawn from ``leader_thrust_scale``; after every plant step of the follower the leader steps too
+and the follower's target becomes eq (1) at the leader's new pose. There is no end at success
+by default (station keeping to the time limit); leaving the pool truncates as in fix-point
 episodes. Everything else -- the predictive buffer, rewards, d_max -- is :class:`FixPointEnv`'s.
-
-With ``cfg.leader_in_plant`` the leader swims in the follower's plant instead (a two-fish plant,
-the leader first): it has the plant's dynamics and, on ``mujoco``, the two fish collide, as they
-do in the school tasks; the leader acts on its plant state before each plant step. Only the
-``leader`` observation shows the follower where its leader is.
 """
 
 from __future__ import annotations
@@ -24,9 +20,7 @@ import torch
 from fishmj.controllers import make_controller
 from fishmj.controllers.base import act_all
 from fishmj.dynamics import rk4_step
-from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.geometry import follower_targets
-from fishmj.pddpg.clearance import overlap
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv
 from fishmj.pddpg.observation import TargetVelocity
@@ -44,35 +38,30 @@ class FollowEnv(FixPointEnv):
         self.mission_seeds = np.zeros(k, dtype=np.int64)
         self.missions: list = [None] * k
         self.trackers: list[WaypointTracker | None] = [None] * k
-        self.leader_ctrls = [make_controller(cfg.follow_leader, role="leader") for _ in range(k)]
+        leader = cfg.episode_task.leader_controller
+        self.leader_ctrls = [make_controller(leader, role="leader") for _ in range(k)]
         self.velocity = [TargetVelocity() for _ in range(k)]
-        self.n_fish = 2 if cfg.leader_in_plant else 1
         super().__init__(cfg, generators)
 
     def reset_slot(self, k: int) -> None:
         self.mission_seeds[k] = int(torch.randint(2**62, (1,), generator=self.gens[k]).item())
         m = self._draw(k)
         self.leaders[k] = np.array([*m.layout.leader_start, 0.0, 0.0, 0.0])
-        self._reset_plant(k, m.follower_start)
+        self.plants[k].reset(m.follower_start)
         self.targets[k] = self._eq1(k)
         self.velocity[k].reset()
         self.target_vel[k] = self.velocity[k].update(self.targets[k])
-        c = self.cfg
-        self.d_max[k] = c.d_max if c.d_max is not None else D_MAX_COOPERATIVE
+        self.d_max[k] = self.cfg.d_max  # held: 6 m unless the task's d_max says otherwise
         self.t[k] = 0
 
     def _draw(self, k: int):
         """Slot k's mission, leader thrust scale, tracker and leader controller from its seed."""
         rng = np.random.default_rng(int(self.mission_seeds[k]))
         m = self.missions[k] = random_mission(rng)
-        self.leader_scale[k] = rng.uniform(*self.cfg.leader_thrust_scale)
+        self.leader_scale[k] = rng.uniform(*self.task.leader_thrust_scale)
         self.trackers[k] = WaypointTracker(m.layout.waypoints, m.layout.switch_distance)
         self.leader_ctrls[k].reset()
         return m
-
-    def _reset_plant(self, k: int, agent: np.ndarray) -> None:
-        """The follower at ``agent``; with the leader in the plant, the leader where it is."""
-        self.plants[k].reset(np.stack([self.leaders[k], agent]) if self.n_fish == 2 else agent)
 
     def _leader_torques(self) -> np.ndarray:
         """Every slot's leader action (K, 2) on its state in ``leaders``, thrust scaled by the
@@ -81,37 +70,18 @@ class FollowEnv(FixPointEnv):
         tau = act_all(self.leader_ctrls, self.leaders, targets)
         return tau * np.column_stack([self.leader_scale, np.ones(self.k)])
 
-    def _plant_actions(self, torques: np.ndarray) -> list[np.ndarray]:
-        if self.n_fish == 1:
-            return super()._plant_actions(torques)
-        leaders = self._leader_torques()  # on the plants' leaders, where they are
-        return [np.stack([lead, tau]) for lead, tau in zip(leaders, torques)]
-
-    def leader_states(self) -> np.ndarray:
-        return self.leaders
-
-    def _clearance_cost(self, states: np.ndarray) -> np.ndarray | float:
-        """``clearance_penalty`` times how far each follower and its leader reach into each
-        other (:func:`fishmj.pddpg.clearance.overlap`), the leaders where they are now."""
-        c = self.cfg.clearance_penalty
-        return c * overlap(states, self.leaders) if c else 0.0
-
     def _eq1(self, k: int) -> np.ndarray:
         m = self.missions[k]
         return follower_targets(self.leaders[k], m.layout.d_f, m.layout.phi_f, m.eq1_form)[0]
 
     def _advance_targets(self) -> None:
-        """One control period of every leader (the analytic model's, or read from the plant that
-        stepped it), then the followers' eq (1) points and their finite-difference velocities
-        (what ``TargetVelocity`` estimates at test time)."""
-        taus = self._leader_torques() if self.n_fish == 1 else None
+        """One control period of every leader on the analytic model, then the followers' eq (1)
+        points and their finite-difference velocities (what ``TargetVelocity`` estimates at
+        test time)."""
+        taus = self._leader_torques()
         for k in range(self.k):
-            tracker = self.trackers[k]
-            if taus is None:
-                self.leaders[k] = self.plants[k].state[0]
-            else:
-                self.leaders[k] = rk4_step(self.leaders[k], taus[k], dt=self.plants[k].dt)
-            tracker.update(self.leaders[k, :2])
+            self.leaders[k] = rk4_step(self.leaders[k], taus[k], dt=self.plants[k].dt)
+            self.trackers[k].update(self.leaders[k, :2])
             self.targets[k] = self._eq1(k)
             self.target_vel[k] = self.velocity[k].update(self.targets[k])
 
@@ -139,8 +109,8 @@ class FollowEnv(FixPointEnv):
         }
 
     def load_state_dict(self, sd: dict[str, torch.Tensor]) -> None:
-        self.leaders = sd["env.leaders"].numpy().copy()  # first: the plants place the leaders
         super().load_state_dict(sd)
+        self.leaders = sd["env.leaders"].numpy().copy()
         self.mission_seeds = sd["env.mission_seeds"].numpy().copy()
         for k, ctrl in enumerate(self.leader_ctrls):
             self._draw(k)

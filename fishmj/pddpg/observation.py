@@ -11,40 +11,24 @@ Observations are named (``TrainConfig.observation``, a policy's ``observation`` 
 is eq (9)'s two numbers; ``target_velocity`` (ours, for moving targets) appends the target's
 velocity in the fish's body frame, ``K_V v / V_NORM``, estimated by :class:`TargetVelocity` as the
 finite difference of successive targets -- in training and at test time alike, so a policy
-sees the same numbers in both; ``velocities`` appends the fish's own body velocity (u, v) too,
-scaled the same way, so the closing speed is observable as well; ``motion`` appends its yaw rate
-r as well, ``K_V r / R_NORM``: eq (9) alone does not show how fast the fish is turning, and at
-10 Hz a turn it cannot see overshoots (docs/choices.md). ``leader`` (for followers) is
-``target_velocity`` plus where the leader is, :func:`leader_proximity`: in eq (1)'s printed form
-a follower's point swings to the leader's far side at every turn, and a follower that cannot see
-the leader swims into it and pushes it (docs/choices.md).
+sees the same numbers in both (docs/choices.md; the observations tried and retired are in
+docs/experiments.md).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from fishmj.dynamics import CONTROL_PERIOD, derivative, rk4_hold
-from fishmj.errors import InputError
+from fishmj.dynamics import CONTROL_PERIOD, rk4_hold
 from fishmj.features import normalised_state
 from fishmj.geometry import target_error
 from fishmj.params import TABLE1, FishParams
 
-# Observations beyond eq (9)'s pair: each appends the target's body-frame velocity (2) and the
-# first entries of the fish's own body velocity (u, v, r), this many.
-OWN_ENTRIES: dict[str, int] = {"target_velocity": 0, "velocities": 2, "motion": 3}
-OBSERVATIONS: dict[str, int] = {
-    "paper": 2,
-    **{n: 4 + k for n, k in OWN_ENTRIES.items()},
-    "leader": 6,  # target_velocity's 4, then the leader's proximity (2)
-}  # inputs
+OBSERVATIONS: dict[str, int] = {"paper": 2, "target_velocity": 4}  # network inputs
 PREDICT_TARGETS = ("hold", "velocity")  # where a prediction N_p periods ahead puts the target
 V_NORM = 0.5  # m/s: about the follower's top speed (0.465 m/s at 8 N, analytic)
 K_V = 10.0  # scale-up of the normalised velocity, like eq (9)'s k1
 V_JUMP = 2.0  # m/s: a faster apparent target motion is a target switch, not motion
-R_NORM = 5.0  # rad/s: about the top yaw rate (5.44 rad/s at 6 N m, analytic)
-OWN_SCALE = np.array([V_NORM, V_NORM, R_NORM])  # of (u, v, r) in the observation
-NEAR = 1.5  # m: a leader farther than this is not seen (leader_proximity is zero)
 
 
 def obs_dim(observation: str) -> int:
@@ -82,36 +66,16 @@ def observe(
     targets: np.ndarray,
     d_max: np.ndarray | float,
     target_vel: np.ndarray | None = None,
-    own: int = 0,
 ) -> np.ndarray:
     """Eq (9) normalised (d~, phi~) of ``states`` (..., 6) towards ``targets`` (..., 2), then,
-    when ``target_vel`` (..., 2) is given, the target's body-frame velocity ``K_V v / V_NORM``
-    and the fish's first ``own`` body velocities: (u, v) scaled alike, r by ``R_NORM``."""
+    when ``target_vel`` (..., 2) is given, the target's body-frame velocity ``K_V v / V_NORM``."""
     states = np.asarray(states, float)
     d_sg, phi_sg = target_error(states, targets)
     base = normalised_state(d_sg, phi_sg, d_max)
     if target_vel is None:
         return base
     body = body_frame(states, target_vel)
-    parts = [base, K_V * body / V_NORM, K_V * states[..., 3 : 3 + own] / OWN_SCALE[:own]]
-    return np.concatenate(parts, axis=-1)
-
-
-def leader_proximity(states: np.ndarray, leader_xy: np.ndarray) -> np.ndarray:
-    """Where the leader at ``leader_xy`` (..., 2) is for fish ``states`` (..., 6): the unit
-    vector to it in the fish's body frame times ``K_V (1 - distance / NEAR)``, zero beyond
-    ``NEAR``; it grows as the leader comes close and does not depend on the leader's pose
-    elsewhere in the pool, so a policy learns from it only where a collision is near."""
-    rel = body_frame(states, np.asarray(leader_xy, float) - states[..., :2])
-    dist = np.linalg.norm(rel, axis=-1, keepdims=True)
-    weight = K_V * np.clip(1.0 - dist / NEAR, 0.0, None)
-    return weight * rel / np.maximum(dist, 1e-9)
-
-
-def leader_velocity(leader: np.ndarray) -> np.ndarray:
-    """World-frame velocity (..., 2) of fish states ``leader`` (..., 6): eq (2)'s (x', y')."""
-    leader = np.asarray(leader, float)
-    return derivative(leader, np.zeros((*leader.shape[:-1], 2)))[..., :2]
+    return np.concatenate([base, K_V * body / V_NORM], axis=-1)
 
 
 def observe_as(
@@ -120,18 +84,10 @@ def observe_as(
     targets: np.ndarray,
     d_max: np.ndarray | float,
     target_vel: np.ndarray,
-    leader_xy: np.ndarray | None = None,
 ) -> np.ndarray:
-    """The named ``observation`` of ``states`` towards ``targets``; ``target_vel`` is used by
-    every observation but ``paper``, ``leader_xy`` (..., 2) by ``leader`` only."""
-    if observation == "paper":
-        return observe(states, targets, d_max)
-    if observation == "leader":
-        if leader_xy is None:
-            raise InputError("observation 'leader': the leader's position is needed")
-        base = observe(states, targets, d_max, target_vel)
-        return np.concatenate([base, leader_proximity(states, leader_xy)], axis=-1)
-    return observe(states, targets, d_max, target_vel, own=OWN_ENTRIES[observation])
+    """The named ``observation`` of ``states`` towards ``targets`` (``target_vel`` is used by
+    ``target_velocity``)."""
+    return observe(states, targets, d_max, None if observation == "paper" else target_vel)
 
 
 # The lead ramps in from the 0.3 m radius of the paper's Done to full at d_f = 0.5 m (Sec. 4.2.3):
@@ -176,15 +132,6 @@ def predicted_target(
     if rule == "hold":
         return target
     return target + np.asarray(velocity, float) * (periods * dt)
-
-
-def predicted_leader(
-    leader: np.ndarray, periods: float, rule: str, dt: float = CONTROL_PERIOD
-) -> np.ndarray:
-    """Where the leader at state ``leader`` (..., 6) is ``periods`` control periods on, moved
-    like a target (:func:`predicted_target`) along its own eq (2) velocity."""
-    leader = np.asarray(leader, float)
-    return predicted_target(leader[..., :2], leader_velocity(leader), periods, rule, dt)
 
 
 def predict(

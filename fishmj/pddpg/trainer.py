@@ -2,7 +2,7 @@
 
 Per environment step, for every slot at once: act with mu(s) plus Gaussian noise, step the plant,
 store (s, a, s', r, terminal) with s' chosen by the predictive rule (``env.FixPointEnv.step``),
-then ``updates_per_step`` DDPG updates on a sampled batch. Each slot runs its own episode
+then one DDPG update on a sampled batch. Each slot runs its own episode
 sequence; a slot's policy is taken when its ``episodes``-th episode ends (later lockstep steps
 of a finished slot are discarded), so every slot's result is its single run's: the same
 updates up to float round-off of the batched matmuls (which the closed loop amplifies over
@@ -28,7 +28,7 @@ from tqdm import tqdm
 from fishmj.pddpg.agent import DDPG
 from fishmj.pddpg.buffer import ReplayBuffer
 from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint, save_policy
-from fishmj.pddpg.config import TrainConfig
+from fishmj.pddpg.config import UPDATES_PER_STEP, YAW_RATE_THRESHOLD_DEG_S, TrainConfig
 from fishmj.pddpg.env import FixPointEnv
 from fishmj.pddpg.follow_env import FollowEnv
 from fishmj.pddpg.threads import cap_threads, warn_emulated_bf16
@@ -45,6 +45,8 @@ LOG_COLUMNS = [
     "steps",
     "predicted_frac",
 ]
+# The environment playing each training task (fishmj/pddpg/tasks.py).
+ENVIRONMENTS = {"fish/cruise": FixPointEnv, "school/follow": FollowEnv}
 # Per-slot running sums of the current episode.
 _ACC = ["return", "actor_loss", "critic_loss", "updates", "steps", "predicted", "reached"]
 
@@ -58,7 +60,7 @@ class Trainer:
         self.k = len(cfg.slots)
         self.gens = [torch.Generator().manual_seed(seed) for seed, _ in cfg.slots]
         self.agent = DDPG(cfg, self.gens)
-        self.env = (FollowEnv if cfg.task == "follow" else FixPointEnv)(cfg, self.gens)
+        self.env = ENVIRONMENTS[cfg.task](cfg, self.gens)
         self.buffer = ReplayBuffer(self.k, cfg.buffer_size, cfg.obs_dim)
         self.acc = torch.zeros(self.k, len(_ACC), dtype=torch.float64)
         self.episodes_done = torch.zeros(self.k, dtype=torch.int64)
@@ -128,7 +130,7 @@ class Trainer:
         self.acc[:, 5] += torch.from_numpy(tr["predicted"].astype(float))
         self.acc[:, 6] = torch.maximum(self.acc[:, 6], torch.from_numpy(tr["success"] * 1.0))
         if self.steps >= cfg.learning_starts and self.buffer.size >= 1:
-            for _ in range(cfg.updates_per_step):
+            for _ in range(UPDATES_PER_STEP):
                 c_loss, a_loss = self.agent.update(self.buffer.sample(cfg.batch_size, self.gens))
                 self.acc[:, 1] += a_loss.double()
                 self.acc[:, 2] += c_loss.double()
@@ -167,8 +169,6 @@ class Trainer:
         done = int(self.episodes_done[k])
         if done == self.cfg.episodes:
             self.export_policy(k, self.out / f"policy_s{seed}_np{n_p}.npz")
-        if self.cfg.snapshot_every and done % self.cfg.snapshot_every == 0:
-            self.export_policy(k, snapshot_path(self.out, seed, n_p, done))
         return True
 
     # ---- files -------------------------------------------------------------------------
@@ -185,7 +185,7 @@ class Trainer:
             "thrust_half_range": c.thrust_half_range,
             "moment_limit": c.moment_limit,
             "d_max": float("nan") if c.d_max is None else c.d_max,
-            "yaw_rate_threshold_deg_s": c.yaw_rate_threshold_deg_s,
+            "yaw_rate_threshold_deg_s": YAW_RATE_THRESHOLD_DEG_S,
             "observation": c.observation,
             "predict_target": c.predict_target,
         }
@@ -268,13 +268,6 @@ class Trainer:
 
 def _csv_line(row: list) -> str:
     return ",".join(repr(float(v)) if isinstance(v, float) else str(v) for v in row) + "\n"
-
-
-def snapshot_path(out: Path, seed: int, n_p: int, episodes: int) -> Path:
-    """Where slot (seed, N_p)'s actor after ``episodes`` episodes is kept (``snapshot_every``)."""
-    path = out / "snapshots" / f"policy_s{seed}_np{n_p}_ep{episodes}.npz"
-    path.parent.mkdir(exist_ok=True)
-    return path
 
 
 def resume_trainer(out_dir: str | Path) -> Trainer:

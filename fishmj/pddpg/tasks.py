@@ -1,0 +1,108 @@
+"""The training episodes, named by the suite task they stand for, with their task arguments.
+
+``TrainConfig.task`` names a suite task and ``TrainConfig.task_kwargs`` holds its arguments, as
+``fishmj.suite.load(domain, task, task_kwargs=...)`` takes them. For now each task is played by
+the trainer's own environment of K lockstep slots: ``fish/cruise`` by the fix-point episodes of
+``fishmj/pddpg/env.py`` (the paper's static targets), ``school/follow`` by the follow episodes
+of ``fishmj/pddpg/follow_env.py`` (ours: a leader on a random mission). The arguments of a
+task are the fields of its class below; an unknown one is an InputError naming it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from fishmj.dynamics import CONTROL_PERIOD
+from fishmj.errors import InputError
+
+
+@dataclass(frozen=True)
+class Episodes:
+    """Arguments every training task takes."""
+
+    time_limit: float = 30.0  # s: the episode's step limit is time_limit / 0.1 s
+    success_distance: float = 0.3  # m: Done when d_sg is below it
+    # Done ends the episode as a terminal state (the paper's Done); False keeps the fish at the
+    # target until the time limit (station keeping, non-terminal), Done then meaning "reached".
+    terminate_on_success: bool = True
+    # A held d_max (m, Sec. 4.2.3's 6 m for followers); None: eq (8) per episode for a leader
+    # on fix points, 6 m for a follower or in follow episodes.
+    d_max: float | None = None
+    # Eq (10)'s r1 = -|d~| rewards sitting on the target (0, the paper); a positive value (m)
+    # rewards keeping that distance, r1 = -k1 |d_sg - keep_distance| / d_max (ours).
+    keep_distance: float = 0.0
+
+    def __post_init__(self) -> None:
+        checks = {
+            "time_limit": math.isfinite(self.time_limit) and self.steps >= 1,
+            "success_distance": math.isfinite(self.success_distance) and self.success_distance > 0,
+            "d_max": self.d_max is None or (math.isfinite(self.d_max) and self.d_max > 0),
+            "keep_distance": math.isfinite(self.keep_distance) and self.keep_distance >= 0,
+        }
+        for name, ok in checks.items():
+            if not ok:
+                raise InputError(f"task_kwargs {name}={getattr(self, name)!r}: out of range")
+
+    @property
+    def steps(self) -> int:
+        """Control periods per episode."""
+        return round(self.time_limit / CONTROL_PERIOD)
+
+
+@dataclass(frozen=True)
+class CruiseEpisodes(Episodes):
+    """``fish/cruise``: start x, y uniform in [1, 7] m, yaw uniform, at rest; the target uniform
+    in the same square at least ``min_distance`` away (``fishmj.suite.fish.sample_fixpoint``)."""
+
+    min_distance: float = 1.0  # m between start and target
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (math.isfinite(self.min_distance) and self.min_distance >= 0):
+            raise InputError(f"task_kwargs min_distance={self.min_distance!r}: out of range")
+
+
+@dataclass(frozen=True)
+class FollowEpisodes(Episodes):
+    """``school/follow``: the target is the eq (1) point of a leader swimming a random waypoint
+    mission (``fishmj.suite.missions``), simulated on the analytic model and driven by
+    ``leader_controller`` with its thrust scaled by a factor drawn from
+    ``leader_thrust_scale``; no end at success by default (station keeping)."""
+
+    terminate_on_success: bool = False
+    leader_controller: str = "pddpg"  # the leader's controller: pddpg or los
+    leader_thrust_scale: tuple[float, float] = (0.8, 1.0)  # range of the leader's thrust factor
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        scale = tuple(float(v) for v in self.leader_thrust_scale)
+        object.__setattr__(self, "leader_thrust_scale", scale)
+        if self.leader_controller not in ("pddpg", "los"):
+            raise InputError(
+                f"task_kwargs leader_controller={self.leader_controller!r}: expected pddpg or los"
+            )
+        if not (len(scale) == 2 and 0 < scale[0] <= scale[1] <= 1):
+            raise InputError(f"task_kwargs leader_thrust_scale={scale!r}: out of range")
+
+
+TASKS: dict[str, type[Episodes]] = {"fish/cruise": CruiseEpisodes, "school/follow": FollowEpisodes}
+
+
+def episode_task(task: str, kwargs: dict) -> Episodes:
+    """The episodes of suite task ``task`` with arguments ``kwargs``; InputError for an unknown
+    task or argument."""
+    if task not in TASKS:
+        raise InputError(f"task={task!r}: expected one of {', '.join(TASKS)}")
+    cls = TASKS[task]
+    names = [f.name for f in fields(cls)]
+    for key in kwargs:
+        if key not in names:
+            raise InputError(
+                f"task_kwargs {key!r}: not an argument of {task}; expected one of "
+                f"{', '.join(names)}"
+            )
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:  # a value of the wrong type (a string for a number, ...)
+        raise InputError(f"task_kwargs of {task}: {exc}") from None
