@@ -28,7 +28,9 @@ def test_no_module_but_the_package_is_a_main():
 
 
 def test_no_documented_command_needs_python_m():
+    """README and docs commands; docs/experiments.md's run at the retired commit it names."""
     docs = [ROOT / "README.md", *ROOT.glob("*/README.md"), *(ROOT / "docs").glob("*.md")]
+    docs = [d for d in docs if d.name != "experiments.md"]
     found = [
         f"{d.relative_to(ROOT)}: {m.group(0)}"
         for d in docs
