@@ -31,11 +31,6 @@ K_V = 10.0  # scale-up of the normalised velocity, like eq (9)'s k1
 V_JUMP = 2.0  # m/s: a faster apparent target motion is a target switch, not motion
 
 
-def obs_dim(observation: str) -> int:
-    """Network inputs of the named observation."""
-    return OBSERVATIONS[observation]
-
-
 class TargetVelocity:
     """Target velocity (2,) in the world frame from successive targets ``dt`` apart; zero at
     the first target and across a switch (apparent speed above ``V_JUMP``)."""

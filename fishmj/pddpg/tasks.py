@@ -15,13 +15,17 @@ from dataclasses import dataclass, fields
 
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
+from fishmj.paper import paper
+
+# s: the paper's 300 steps of 0.1 s per training episode (Sec. 4)
+TIME_LIMIT = round(int(paper()["pddpg"]["steps_per_episode"]) * CONTROL_PERIOD, 9)
 
 
 @dataclass(frozen=True)
 class Episodes:
     """Arguments every training task takes."""
 
-    time_limit: float = 30.0  # s: the episode's step limit is time_limit / 0.1 s
+    time_limit: float = TIME_LIMIT  # s: the episode's step limit is time_limit / 0.1 s
     success_distance: float = 0.3  # m: Done when d_sg is below it
     # Done ends the episode as a terminal state (the paper's Done); False keeps the fish at the
     # target until the time limit (station keeping, non-terminal), Done then meaning "reached".

@@ -52,8 +52,8 @@ if TYPE_CHECKING:
 
 
 REWARD_MARGIN = 2.0  # m beyond the success distance where closeness has fallen to 0.1
-# m/s, about the leader's top speed: the unit of the progress shaping that PDDPG's "time"
-# reward and the gymnasium view's "progress" form add (one control period at it is worth 1)
+# m/s, about the leader's top speed: the unit of the progress shaping that the gymnasium view's
+# "progress" form adds (one control period at it is worth 1)
 SHAPING_SPEED = 0.3
 
 
@@ -71,8 +71,8 @@ def step_reward(
 
 def progress(d_before: np.ndarray | float, d_after: np.ndarray | float, dt: float) -> np.ndarray:
     """The distance closed in one control period of ``dt`` s, in units of ``SHAPING_SPEED``
-    (1 at about top speed straight at the target): the shaping term of PDDPG's "time" reward
-    and of the gymnasium view's "progress" form."""
+    (1 at about top speed straight at the target): the shaping term of the gymnasium view's
+    "progress" form."""
     return (np.asarray(d_before, float) - d_after) / (SHAPING_SPEED * dt)
 
 
