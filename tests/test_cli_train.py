@@ -165,3 +165,25 @@ def test_follower_command_reproduces_the_shipped_log(tmp_path):
     got = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1)
     shipped = np.loadtxt(Path(POLICIES / "follower_np5_log.csv"), delimiter=",", skiprows=1)
     np.testing.assert_allclose(got, shipped[:2], rtol=1e-12, atol=0)
+
+
+def test_train_config_has_at_most_20_fields():
+    assert len(dataclasses.fields(TrainConfig)) <= 20
+
+
+def test_a_run_with_an_old_config_json_resumes_as_the_run_it_was(tmp_path):
+    """A run whose config.json has the flat episode fields of fishmj up to 1e313b1 resumes and
+    grows into the run the new flags give."""
+    tiny = "--plant analytic --episodes {} --learning-starts 20 --batch-size 16 --no-progress"
+    new = shlex.split(tiny.format(3)) + ["--task-arg", "time_limit=2.5"]
+    assert main(["train", *new, "--out", str(tmp_path / "new")]) == 0
+    old = tmp_path / "old"
+    assert main(["train", *shlex.split(tiny.format(2)), "--task-arg", "time_limit=2.5",
+                 "--out", str(old)]) == 0  # fmt: skip
+    cfg = json.loads((old / "config.json").read_text())
+    del cfg["task_kwargs"]
+    cfg |= {"task": "fixpoint", "steps_per_episode": 25, "spawn_low": 1.0, "d_max": None}
+    cfg |= {"reward": "paper", "target_speed": 0.0, "updates_per_step": 1}
+    (old / "config.json").write_text(json.dumps(cfg))
+    assert main(["train", "--resume", "--episodes", "3", "--out", str(old), "--no-progress"]) == 0
+    assert (old / "log.csv").read_text() == (tmp_path / "new" / "log.csv").read_text()
