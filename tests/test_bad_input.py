@@ -14,8 +14,8 @@ import torch
 
 from fishmj import mjcf, suite
 from fishmj.cli import main
+from fishmj.controllers.pddpg.policy import save_policy
 from fishmj.errors import InputError
-from fishmj.pddpg.checkpoint import save_policy
 from fishmj.pddpg.config import TrainConfig
 
 NO_FOLDER = "/proc/fishmj-no-such/dir"  # a folder that cannot be created, even as root

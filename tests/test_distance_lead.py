@@ -8,8 +8,8 @@ import pytest
 
 from fishmj.cli import main
 from fishmj.controllers import controller_from_spec, make_controller
+from fishmj.controllers.pddpg.observation import LEAD_RAMP_M, lead_distance, observe
 from fishmj.errors import InputError
-from fishmj.pddpg.observation import LEAD_RAMP_M, lead_distance, observe
 from fishmj.studies.follower_table import run_cell
 
 FISH = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0])  # at the origin, heading +x

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import torch
 
+from fishmj.controllers.pddpg.observation import observe, observe_as, to_torques
 from fishmj.dynamics import rk4_step
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv, draw_episode
-from fishmj.pddpg.observation import observe, observe_as, to_torques
 
 
 def test_normalisation_and_reward_by_hand():

@@ -112,7 +112,7 @@ def test_predicted_transitions_place_a_moving_target_by_the_rule(rule):
     """A predicted transition's next observation is eq (9) of the N_p-step prediction towards
     the real step's target (``hold``) or that target moved on by its velocity for N_p - 1 more
     periods (``velocity``), whose velocity feature is the same finite difference."""
-    from fishmj.pddpg.observation import observe, predict, to_torques
+    from fishmj.controllers.pddpg.observation import observe, predict, to_torques
 
     cfg = TrainConfig(**dict(FOLLOW, observation="target_velocity", predict_target=rule))
     env = FollowEnv(cfg, [torch.Generator().manual_seed(3)])

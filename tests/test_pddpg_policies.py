@@ -71,7 +71,7 @@ def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
     action held) against the current target (``hold``) or that target moved N_p periods along
     its finite-difference velocity (``velocity``); the distance lead is off here (its own tests:
     tests/test_distance_lead.py)."""
-    from fishmj.pddpg.observation import observe, predict
+    from fishmj.controllers.pddpg.observation import observe, predict
 
     ctrl = make_controller("pddpg", role="follower", predict_target=rule, distance_lead=0)
     seen = []
@@ -92,7 +92,7 @@ def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
 def test_actor_acts_in_float64_with_the_files_float32_weights():
     """The controller keeps float64 copies of the file's float32 layers (one cast at load, not
     one per matmul): the same actions as the products numpy promotes, bit for bit."""
-    from fishmj.pddpg.checkpoint import load_policy
+    from fishmj.controllers.pddpg.policy import load_policy
 
     ctrl = make_controller("pddpg", role="leader")
     stored, _ = load_policy(ctrl.policy_path)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from fishmj.cli import main as fishmj_main
-from fishmj.pddpg.sweep import done_onset
+from fishmj.studies.sweep import done_onset
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from fishmj.cli import main
-from fishmj.pddpg.checkpoint import save_policy
+from fishmj.controllers.pddpg.policy import save_policy
 
 
 @pytest.fixture(scope="module")

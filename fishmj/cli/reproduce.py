@@ -54,7 +54,7 @@ def add_parser(sub) -> None:
 
 
 def _training_curves(args, out: Path) -> tuple[dict, list[str]]:
-    from fishmj.pddpg import sweep
+    from fishmj.studies import sweep
 
     seeds = list(range(_P["seeds_per_setting"]))
     nps = list(_P["np_ablation"])

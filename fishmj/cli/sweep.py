@@ -40,7 +40,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from fishmj.pddpg import sweep
+    from fishmj.studies import sweep
 
     if args.jobs < 1:
         raise InputError(f"--jobs {args.jobs}: expected >= 1")

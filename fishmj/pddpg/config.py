@@ -14,11 +14,11 @@ from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
 from typing import Literal
 
+from fishmj.controllers.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.paper import paper
 from fishmj.pddpg.legacy import migrate
-from fishmj.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 from fishmj.pddpg.tasks import Episodes, episode_task
 
 _P = paper()["pddpg"]

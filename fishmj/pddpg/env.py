@@ -28,10 +28,10 @@ import math
 import numpy as np
 import torch
 
+from fishmj.controllers.pddpg.observation import observe_as, predict, predicted_target, to_torques
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import POOL_SIZE
 from fishmj.pddpg.config import YAW_RATE_THRESHOLD_DEG_S, TrainConfig
-from fishmj.pddpg.observation import observe_as, predict, predicted_target, to_torques
 from fishmj.plants import make_plant
 from fishmj.suite.fish import sample_fixpoint
 

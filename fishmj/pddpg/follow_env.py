@@ -19,11 +19,11 @@ import torch
 
 from fishmj.controllers import make_controller
 from fishmj.controllers.base import act_all
+from fishmj.controllers.pddpg.observation import TargetVelocity
 from fishmj.dynamics import rk4_step
 from fishmj.geometry import follower_targets
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import FixPointEnv
-from fishmj.pddpg.observation import TargetVelocity
 from fishmj.suite.common import WaypointTracker
 from fishmj.suite.missions import random_mission
 

@@ -25,9 +25,10 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from fishmj.controllers.pddpg.policy import save_policy
 from fishmj.pddpg.agent import DDPG
 from fishmj.pddpg.buffer import ReplayBuffer
-from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint, save_policy
+from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint
 from fishmj.pddpg.config import UPDATES_PER_STEP, YAW_RATE_THRESHOLD_DEG_S, TrainConfig
 from fishmj.pddpg.env import FixPointEnv
 from fishmj.pddpg.follow_env import FollowEnv

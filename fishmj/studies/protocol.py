@@ -6,7 +6,7 @@ Done first appears and the one from which it holds, beside the paper's convergen
 
 A log is a ``fishmj train`` log.csv (one or more seeds of one N_p). "Holds from" is the first
 episode from which Done is reached in at least 99.9% of the episodes to the end
-(``fishmj.pddpg.sweep.done_onset``); the paper reports first convergence around episode 500 and
+(``fishmj.studies.sweep.done_onset``); the paper reports first convergence around episode 500 and
 full convergence around 3000 (its Fig. 3).
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 
 from fishmj.errors import InputError
 from fishmj.paper import paper
-from fishmj.pddpg import sweep
+from fishmj.studies import sweep
 
 TAIL = 100  # episodes of the "last episodes" columns
 

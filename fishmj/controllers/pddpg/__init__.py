@@ -44,10 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.controllers.base import Controller, Role
-from fishmj.errors import InputError
-from fishmj.features import d_max_from_start
-from fishmj.pddpg.checkpoint import load_policy
-from fishmj.pddpg.observation import (
+from fishmj.controllers.pddpg.observation import (
     PREDICT_TARGETS,
     TargetVelocity,
     lead_distance,
@@ -56,6 +53,9 @@ from fishmj.pddpg.observation import (
     predicted_target,
     to_torques,
 )
+from fishmj.controllers.pddpg.policy import load_policy
+from fishmj.errors import InputError
+from fishmj.features import d_max_from_start
 from fishmj.resources import data_path
 
 POLICY_DIR = data_path("policies")
