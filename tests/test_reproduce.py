@@ -11,7 +11,8 @@ from fishmj.reproduce.experiments import SQUARE_FOLLOWERS
 
 def test_reproduce_quick_analytic(tmp_path, capsys):
     out = tmp_path / "repro"
-    assert main(["reproduce", "--quick", "--plants", "analytic", "--out", str(out), "--json"]) == 0
+    argv = ["reproduce", "--quick", "--plants", "analytic", "--time-limit", "20", "--out", str(out)]
+    assert main([*argv, "--json"]) == 0
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     r = result["by_plant"]["analytic"]
     assert result["n_ps"] == [0, 3, 5, 8, 10]

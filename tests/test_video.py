@@ -39,6 +39,8 @@ def test_render_command(tmp_path, capsys):
                 "los",
                 "--plant",
                 "analytic",
+                "--task-arg",
+                "time_limit=4",
                 "--out",
                 str(out),
             ]

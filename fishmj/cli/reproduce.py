@@ -23,7 +23,7 @@ from fishmj.errors import InputError
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
 from fishmj.resources import data_path
-from fishmj.validation import check_output_dir, check_seed
+from fishmj.validation import check_number, check_output_dir, check_seed
 
 _P = paper()["pddpg"]
 SWEEP_DIR = data_path("policies", "sweep")
@@ -49,6 +49,13 @@ def add_parser(sub) -> None:
         default=None,
         help="--quick: read the training curves from this sweep folder "
         "(default: the shipped policies/sweep)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        help="cap every evaluation episode at this many seconds (default: each task's own); "
+        "a smoke test's budget: the square's metrics need >= 20 s",
     )
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
 
@@ -78,6 +85,11 @@ def run(args) -> int:
         if p not in PLANTS:
             raise InputError(f"--plants: {p!r} is not one of {', '.join(PLANTS)}")
     check_seed("--seed", args.seed)
+    cap = (
+        None
+        if args.time_limit is None
+        else check_number("--time-limit", args.time_limit, 0.0, True)
+    )
     out = check_output_dir("--out", args.out)
     t0 = time.perf_counter()
     training, figs = _training_curves(args, out)
@@ -94,23 +106,23 @@ def run(args) -> int:
     for plant, what in tqdm(steps, desc="reproduce", file=sys.stderr):
         r = by_plant.setdefault(plant, {})
         if what == "fix_point":
-            eps = experiments.fix_point(plant, n_ps, args.seed)
+            eps = experiments.fix_point(plant, n_ps, args.seed, time_limit=cap)
             r["fix_point"] = {str(k): m for k, (_, m) in eps.items()}
             figs += figures.fix_point({k: e for k, (e, _) in eps.items()}, out, plant)
         elif what == "circle":
-            ep, r["circle"] = experiments.circle(plant, args.seed)
+            ep, r["circle"] = experiments.circle(plant, args.seed, time_limit=cap)
             figs += figures.circle(ep, out, plant)
         else:
             form = what.removeprefix("square_")
             eps = {
-                f: experiments.square(plant, f, args.seed, form)
+                f: experiments.square(plant, f, args.seed, form, time_limit=cap)
                 for f in experiments.SQUARE_FOLLOWERS
             }
             r[what] = {f: m for f, (_, m) in eps.items()}
             figs += figures.square({f: e for f, (e, _) in eps.items()}, out, f"{plant}_{form}")
     results = {
         "command": f"fishmj reproduce{' --quick' if args.quick else ''} --plants {args.plants} "
-        f"--seed {args.seed}",
+        f"--seed {args.seed}" + ("" if cap is None else f" --time-limit {cap:g}"),
         "machine": f"{platform.node() or 'host'} ({platform.machine()}, {platform.platform()})",
         "plants": plants,
         "n_ps": [n for n in n_ps if str(n) in by_plant[plants[0]]["fix_point"]],

@@ -38,15 +38,24 @@ def _episode(
     plant: str,
     seed: int,
     names: list[str] | None = None,
+    time_limit: float | None = None,
     **task_kwargs,
 ) -> tuple[Episode, dict]:
+    """One episode of ``task`` (capped at ``time_limit`` s; None: the task's own) and its
+    metrics."""
+    if time_limit is not None:
+        task_kwargs["time_limit"] = time_limit
     env = suite.load_name(task, task_kwargs={"plant": plant, "random": seed, **task_kwargs})
     ep = run_episode(env, ControllerPolicy(env.task, controllers, seed=seed, names=names))
     return ep, episode_metrics(env.task, ep)
 
 
 def fix_point(
-    plant: str, n_ps: list[int], seed: int = 0, folder: Path = SWEEP_POLICIES
+    plant: str,
+    n_ps: list[int],
+    seed: int = 0,
+    folder: Path = SWEEP_POLICIES,
+    time_limit: float | None = None,
 ) -> dict[int, tuple[Episode, dict]]:
     """Figs 5-6: ``fish/cruise_paper`` with the leader policy of each available N_p."""
     out = {}
@@ -54,13 +63,13 @@ def fix_point(
         path = leader_policy(n_p, folder)
         if path is not None:
             ctrl = PDDPGController(role="leader", policy=path)
-            out[n_p] = _episode("fish/cruise_paper", [ctrl], plant, seed)
+            out[n_p] = _episode("fish/cruise_paper", [ctrl], plant, seed, time_limit=time_limit)
     return out
 
 
-def circle(plant: str, seed: int = 0) -> tuple[Episode, dict]:
+def circle(plant: str, seed: int = 0, time_limit: float | None = None) -> tuple[Episode, dict]:
     """Figs 7-8: the shipped PDDPG leader on the circle."""
-    return _episode("fish/circle", ["pddpg"], plant, seed)
+    return _episode("fish/circle", ["pddpg"], plant, seed, time_limit=time_limit)
 
 
 # The paper-faithful follower: the paper's state, reward and episodes (static fix-points, Done
@@ -80,7 +89,11 @@ EQ1_FORMS = ("rigid", "printed")
 
 
 def square(
-    plant: str, follower: str, seed: int = 0, eq1_form: str = "rigid"
+    plant: str,
+    follower: str,
+    seed: int = 0,
+    eq1_form: str = "rigid",
+    time_limit: float | None = None,
 ) -> tuple[Episode, dict]:
     """Figs 9-11: PDDPG leader on the square, one follower (d_f 0.5 m, phi_f 135 deg), eq (1)
     in its rigid-offset (default) or printed form."""
@@ -90,6 +103,7 @@ def square(
         plant,
         seed,
         names=["pddpg", follower],
+        time_limit=time_limit,
         n_followers=1,
         eq1_form=eq1_form,
     )

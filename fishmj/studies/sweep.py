@@ -166,8 +166,7 @@ def curves(
         onsets = {seed: done_onset(r[:, 3]) for seed, r in sorted(by_seed.items())}
         if smooth > 1:
             stack = np.apply_along_axis(_moving_average, 1, stack, smooth)
-        idx = rng.integers(0, len(stack), size=(reps, len(stack)))
-        lo, hi = np.percentile(stack[idx].mean(axis=1), [2.5, 97.5], axis=0)
+        lo, hi = np.percentile(_bootstrap_means(stack, rng, reps), [2.5, 97.5], axis=0)
         result[n_p] = {
             "seeds": len(by_seed),
             "episodes": n,
@@ -181,6 +180,17 @@ def curves(
             "onsets": onsets,
         }
     return result
+
+
+def _bootstrap_means(stack: np.ndarray, rng: np.random.Generator, reps: int) -> np.ndarray:
+    """Means over seeds resampled with replacement, ``reps`` times: (reps, *stack.shape[1:]).
+    Each resample is its seeds' counts times the stack (one matmul, not a reps-fold copy of
+    the stack: 1.2 GB for the paper protocol's six 3000-episode logs)."""
+    seeds = len(stack)
+    idx = rng.integers(0, seeds, size=(reps, seeds))
+    counts = np.zeros((reps, seeds))
+    np.add.at(counts, (np.arange(reps)[:, None], idx), 1.0)
+    return (counts @ stack.reshape(seeds, -1) / seeds).reshape(reps, *stack.shape[1:])
 
 
 def _moving_average(x: np.ndarray, window: int) -> np.ndarray:
