@@ -9,6 +9,7 @@ import torch
 
 from fishmj.controllers import make_controller
 from fishmj.dynamics import rk4_step
+from fishmj.errors import InputError
 from fishmj.geometry import follower_targets, wrap_angle
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.follow_env import FollowEnv
@@ -128,3 +129,18 @@ def test_predicted_transitions_place_a_moving_target_by_the_rule(rule):
     assert (rule == "hold") == np.allclose(
         tr["next_obs"][0], observe(pred, env.targets[0], env.d_max[0], env.target_vel[0])
     )
+
+
+def test_a_controllers_memory_restores_its_next_action():
+    """What a checkpoint keeps of a scripted leader: a fresh controller given the memory acts
+    as the one that made it (PDDPG's d_max, last action, target, velocity estimate; LOS none)."""
+    for name in ("pddpg", "los"):
+        a, b = make_controller(name, role="leader"), make_controller(name, role="leader")
+        state, target = np.array([2.0, 2.0, 0.3, 0.2, 0.0, 0.4]), np.array([5.0, 4.0])
+        for _ in range(3):
+            a.act(state, target)
+            target = target + 0.01
+        b.restore(a.memory())
+        np.testing.assert_array_equal(a.act(state, target), b.act(state, target))
+    with pytest.raises(InputError, match="memory"):
+        make_controller("los").restore(np.ones(3))

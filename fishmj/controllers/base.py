@@ -50,6 +50,16 @@ class Controller(ABC):
         """Forget the previous episode (warm starts, filters, statistics)."""
         self.stats = []
 
+    def memory(self) -> np.ndarray:
+        """What the controller carries from one step to the next that changes its actions, as
+        a flat float array (empty: nothing), for checkpoints of runs it acts in."""
+        return np.zeros(0)
+
+    def restore(self, memory: np.ndarray) -> None:
+        """Take back a :meth:`memory` (after :meth:`reset`)."""
+        if np.size(memory):
+            raise InputError(f"{self.name}: carries no memory, got {np.size(memory)} numbers")
+
     def act(
         self, state: np.ndarray, target: np.ndarray, leader: np.ndarray | None = None
     ) -> np.ndarray:

@@ -87,19 +87,9 @@ class FollowEnv(FixPointEnv):
 
     def state_dict(self) -> dict[str, torch.Tensor]:
         """The base state plus each slot's mission seed, leader state, waypoint index and the
-        leader controller's memory (PDDPG: d_max and its last action), for exact resumes."""
-        memory = [
-            [
-                getattr(c, "_d_max", 0.0),
-                *getattr(c, "_last_torques", (0.0, 0.0)),
-                *(
-                    getattr(c, "_target", None)
-                    if getattr(c, "_target", None) is not None
-                    else (np.nan, np.nan)
-                ),
-            ]
-            for c in self.leader_ctrls
-        ]
+        leader controller's :meth:`~fishmj.controllers.base.Controller.memory`, for exact
+        resumes."""
+        memory = np.stack([c.memory() for c in self.leader_ctrls])
         return {
             **super().state_dict(),
             "env.mission_seeds": torch.from_numpy(self.mission_seeds.copy()),
@@ -116,7 +106,14 @@ class FollowEnv(FixPointEnv):
             self._draw(k)
             self.velocity[k].update(self.targets[k])  # its memory: the current target
             self.trackers[k].index = int(sd["env.waypoint_index"][k])
-            if hasattr(ctrl, "_last_torques"):  # PDDPG's memory of the current target
-                d_max, tau_u, tau_r, gx, gy = sd["env.leader_memory"][k].tolist()
-                ctrl._target = None if np.isnan(gx) else np.array([gx, gy])
-                ctrl._d_max, ctrl._last_torques = d_max, np.array([tau_u, tau_r])
+            ctrl.restore(_memory_of(sd["env.leader_memory"][k].numpy(), len(ctrl.memory())))
+
+
+def _memory_of(saved: np.ndarray, width: int) -> np.ndarray:
+    """A leader's saved memory for a controller whose memory has ``width`` numbers.
+    Checkpoints from before ``Controller.memory`` hold 5 per leader (PDDPG's d_max, last
+    action and target; LOS's the same placeholders), without PDDPG's velocity estimate, which
+    was not restored then either."""
+    if len(saved) == 5 and width == 7:
+        return np.concatenate([saved, [np.nan, np.nan]])
+    return saved[:width] if len(saved) == 5 else saved

@@ -131,6 +131,22 @@ class PDDPGController(Controller):
         self._last_torques = np.array([0.0, 0.0])
         self._velocity.reset()
 
+    def memory(self) -> np.ndarray:
+        """(d_max, last tau_u, tau_r, target x, y, the velocity estimator's previous target
+        x, y); NaN for a target not seen yet."""
+        nan2 = (np.nan, np.nan)
+        target = nan2 if self._target is None else self._target
+        prev = nan2 if self._velocity.previous is None else self._velocity.previous
+        return np.array([self._d_max, *self._last_torques, *target, *prev], dtype=float)
+
+    def restore(self, memory: np.ndarray) -> None:
+        m = np.asarray(memory, dtype=float)
+        if m.shape != (7,):
+            raise InputError(f"pddpg memory: expected 7 numbers, got shape {m.shape}")
+        self._d_max, self._last_torques = float(m[0]), m[1:3].copy()
+        self._target = None if np.isnan(m[3]) else m[3:5].copy()
+        self._velocity.previous = None if np.isnan(m[5]) else m[5:7].copy()
+
     def network_action(self, obs: np.ndarray) -> np.ndarray:
         """The actor's tanh output in [-1, 1]^2 for normalised observations (..., obs_dim).
         Each row is its own vector-matrix product (a stacked ``(1, in) @ (in, out)``), so a

@@ -40,12 +40,12 @@ class TargetVelocity:
         self.reset()
 
     def reset(self) -> None:
-        self._prev: np.ndarray | None = None
+        self.previous: np.ndarray | None = None  # the last target seen (its memory)
 
     def update(self, target: np.ndarray) -> np.ndarray:
         target = np.asarray(target, float)
-        v = np.zeros(2) if self._prev is None else (target - self._prev) / self.dt
-        self._prev = target.copy()
+        v = np.zeros(2) if self.previous is None else (target - self.previous) / self.dt
+        self.previous = target.copy()
         return v if np.hypot(*v) <= V_JUMP else np.zeros(2)
 
 
