@@ -3,7 +3,7 @@ success on ``fish/cruise`` and the ``fish/circle`` lap (:mod:`fishmj.pddpg.evalu
 
 from __future__ import annotations
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, emit
 from fishmj.controllers.spec import controller_from_spec, grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS
@@ -56,11 +56,7 @@ def run(args) -> int:
             }
         )
     result = {"role": args.role, "plant": args.plant, "rows": rows}
-    if args.json:
-        print_json(result)
-    else:
-        print_table(result)
-    return 0
+    return emit(result, args.json, print_table)
 
 
 def print_table(result: dict) -> None:

@@ -9,6 +9,7 @@ import argparse
 import csv
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -62,6 +63,15 @@ def study_controllers(text: str, policies: str | None) -> tuple[list[str], Path 
 def print_json(obj: Any) -> None:
     """Print ``obj`` as one JSON line on stdout (the last line of a --json command)."""
     print(json.dumps(obj, default=_jsonable))
+
+
+def emit(result: dict, as_json: bool, table: Callable[[dict], None]) -> int:
+    """A command's figures: one JSON line with ``--json``, else its readable ``table``; 0."""
+    if as_json:
+        print_json(result)
+    else:
+        table(result)
+    return 0
 
 
 def _jsonable(obj: Any) -> Any:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 import time
 
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, emit
 from fishmj.cli.run import add_task_arguments, mission_from_args, print_table, run_task
 from fishmj.resources import RENDERS
 from fishmj.validation import check_video_file
@@ -28,8 +28,4 @@ def run(args) -> int:
     result["video"] = out
     result["wall_s"] = time.perf_counter() - t0
     print(f"wrote {out} in {result['wall_s']:.1f} s", file=sys.stderr)
-    if args.json:
-        print_json(result)
-    else:
-        print_table(result)
-    return 0
+    return emit(result, args.json, print_table)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from tqdm import tqdm
 
 from fishmj import suite
-from fishmj.cli.common import add_command, print_json
+from fishmj.cli.common import add_command, emit
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
@@ -188,11 +188,7 @@ def run(args) -> int:
     if args.video:
         check_video_file("--video", args.video)
     result = run_task(mission_from_args(args), args.seed, args.episodes, args.video)
-    if args.json:
-        print_json(result)
-    else:
-        print_table(result)
-    return 0
+    return emit(result, args.json, print_table)
 
 
 def print_table(result: dict) -> None:
