@@ -72,6 +72,7 @@ class MujocoPlant(Plant):
         if noise is None or not np.all(np.isfinite(noise)) or (noise < 0).any():
             raise InputError(f"noise_std={noise_std!r}: expected one or 6 finite values >= 0")
         self.noise_std = noise
+        self._noisy = bool(noise.any())
         self._rng = np.random.default_rng(seed)
         self._noise = np.zeros((self.n_fish, STATE_DIM))
         built = model is None
@@ -138,10 +139,10 @@ class MujocoPlant(Plant):
     def observe(self) -> np.ndarray:
         """The state plus this control period's sensor noise (drawn once per reset and step,
         so every reader of one period sees the same reading)."""
-        return self.state + self._noise
+        return self.state + self._noise if self._noisy else self.state
 
     def _draw_noise(self) -> None:
-        if self.noise_std.any():
+        if self._noisy:
             self._noise = self._rng.normal(size=(self.n_fish, STATE_DIM)) * self.noise_std
 
     @property
