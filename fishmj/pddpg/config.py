@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field, fields
 from functools import cached_property
 from typing import Literal
 
+from fishmj.actuators import Role, action_bounds
 from fishmj.controllers.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
@@ -22,9 +23,6 @@ from fishmj.pddpg.legacy import migrate
 from fishmj.pddpg.tasks import Episodes, episode_task
 
 _P = paper()["pddpg"]
-_A = paper()["actions"]
-
-Role = Literal["leader", "follower"]
 
 # Fixed by Algorithm 1 and never varied by a shipped command: one update after every
 # environment step, and the |r| (deg/s) above which the buffer stores the predicted next state.
@@ -152,13 +150,13 @@ class TrainConfig:
         The leader's 0-6 N gives h = 3 (Sec. 3.1.2, the bilateral correction); the follower's
         0-8 N is handled the same way with h = 4.
         """
-        lo, hi = _A["leader_thrust"] if self.role == "leader" else _A["follower_thrust"]
-        return 0.5 * (hi - lo)
+        low, high = action_bounds(self.role)
+        return float(0.5 * (high[0] - low[0]))
 
     @property
     def moment_limit(self) -> float:
         """|tau_r| bound in N m (Sec. 3.1.2)."""
-        return float(_A["yaw_moment"][1])
+        return float(action_bounds(self.role)[1][1])
 
     @property
     def obs_dim(self) -> int:
