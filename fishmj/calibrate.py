@@ -10,7 +10,6 @@ posed. The result is stored in models/calibration.json, which ``build_model("muj
 
 from __future__ import annotations
 
-import json
 import platform
 import sys
 from pathlib import Path
@@ -20,6 +19,8 @@ import numpy as np
 from scipy.optimize import least_squares
 from tqdm import tqdm
 
+from fishmj.files import atomic_write_text
+from fishmj.jsonio import dumps
 from fishmj.mjcf import CALIBRATION_JSON, FluidCalibration, build_model
 from fishmj.params import PARAM_NAMES, TABLE1, FishParams
 from fishmj.plants.mujoco import MujocoPlant
@@ -101,7 +102,7 @@ def save(
         "python": platform.python_version(),
         "note": "written by `fishmj calibrate`; read by fishmj.mjcf.build_model(variant='mujoco')",
     }
-    Path(path).write_text(json.dumps(record, indent=2) + "\n")
+    atomic_write_text(path, dumps(record, indent=2) + "\n")
     return record
 
 

@@ -200,6 +200,20 @@ def check_output_file(option: str, path: str) -> Path:
     return file
 
 
+def check_not_input(option: str, path: str | None, inputs: dict[str, str]) -> None:
+    """InputError naming ``option`` when output ``path`` is one of the files ``inputs`` (option
+    -> path) reads: writing it would overwrite the input it is made from."""
+    if path is None:
+        return
+    out = Path(path).resolve()
+    for name, src in inputs.items():
+        if out == Path(src).resolve():
+            raise InputError(
+                f"{option} {path}: is the {name} file; expected another file (it would "
+                "overwrite its own input)"
+            )
+
+
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov")  # containers that take the H.264 stream as it is
 
 

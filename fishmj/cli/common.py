@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import sys
 from collections.abc import Callable
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +17,8 @@ import numpy as np
 
 from fishmj.controllers.spec import POLICY_FILES, parse_spec
 from fishmj.errors import InputError
+from fishmj.files import atomic_writer
+from fishmj.jsonio import dumps
 from fishmj.validation import check_output_file
 
 
@@ -31,14 +33,14 @@ def add_command(sub, name: str, help: str, func) -> argparse.ArgumentParser:
 
 def write_csv(path: str | None, columns: list[str], rows: np.ndarray) -> None:
     """Write ``rows`` under ``columns`` to ``path`` (stdout when None)."""
-    fh = sys.stdout if path is None else check_output_file("--out", path).open("w", newline="")
-    try:
+    with (
+        nullcontext(sys.stdout)
+        if path is None
+        else atomic_writer(check_output_file("--out", path), newline="")
+    ) as fh:
         w = csv.writer(fh)
         w.writerow(columns)
         w.writerows([[repr(float(v)) for v in row] for row in rows])
-    finally:
-        if path is not None:
-            fh.close()
 
 
 def study_controllers(text: str, policies: str | None) -> tuple[list[str], Path | None]:
@@ -61,8 +63,9 @@ def study_controllers(text: str, policies: str | None) -> tuple[list[str], Path 
 
 
 def print_json(obj: Any) -> None:
-    """Print ``obj`` as one JSON line on stdout (the last line of a --json command)."""
-    print(json.dumps(obj, default=_jsonable))
+    """Print ``obj`` as one strict JSON line on stdout (the last line of a --json command):
+    numpy values native, NaN and infinity null (:mod:`fishmj.jsonio`)."""
+    print(dumps(obj))
 
 
 def emit(result: dict, as_json: bool, table: Callable[[dict], None]) -> int:
@@ -72,11 +75,3 @@ def emit(result: dict, as_json: bool, table: Callable[[dict], None]) -> int:
     else:
         table(result)
     return 0
-
-
-def _jsonable(obj: Any) -> Any:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    raise TypeError(f"not JSON serialisable: {type(obj)}")

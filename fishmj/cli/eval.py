@@ -9,7 +9,6 @@ from fishmj.controllers.spec import grammar
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS
 from fishmj.studies import evaluate
-from fishmj.studies.grid import jsonable
 from fishmj.studies.options import add_grid_arguments, check_seeds, parse_list
 from fishmj.validation import check_output_dir
 
@@ -58,5 +57,5 @@ def run(args) -> int:
     report = evaluate.run(s, check_output_dir("--out", args.out), args.jobs, args.backend)
     print(report["table"], file=sys.stderr if args.json else sys.stdout)
     if args.json:
-        print_json(jsonable(report))
+        print_json(report)
     return 0

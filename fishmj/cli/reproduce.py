@@ -10,7 +10,6 @@ paper's, ``fishmj.studies.protocol``) and draw their Fig. 3 in ``OUT/protocol/``
 
 from __future__ import annotations
 
-import json
 import platform
 import sys
 import time
@@ -20,6 +19,8 @@ from tqdm import tqdm
 
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
+from fishmj.files import atomic_write_text
+from fishmj.jsonio import dumps
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
 from fishmj.resources import data_path
@@ -154,7 +155,7 @@ def run(args) -> int:
             else f"re-trained here, {args.episodes} episodes/run."
         ),
     ]
-    (out / "metrics.json").write_text(json.dumps(results, indent=1, default=float))
+    atomic_write_text(out / "metrics.json", dumps(results, indent=1, default=float))
     report = write_report(results, figs, out, notes)
     print(f"report: {report}", file=sys.stderr)
     if args.json:

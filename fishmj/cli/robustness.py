@@ -11,7 +11,6 @@ from fishmj.controllers.spec import grammar
 from fishmj.errors import InputError
 from fishmj.studies import robustness
 from fishmj.studies.cells import expand_controllers
-from fishmj.studies.grid import jsonable
 from fishmj.studies.options import add_grid_arguments, check_seeds, parse_list
 from fishmj.validation import check_output_dir
 
@@ -73,5 +72,5 @@ def run(args) -> int:
     print("\n\n".join(report["tables"]), file=sys.stderr if args.json else sys.stdout)
     print("\n".join(report["findings"]), file=sys.stderr if args.json else sys.stdout)
     if args.json:
-        print_json(jsonable(report))
+        print_json(report)
     return 0

@@ -8,7 +8,7 @@ from fishmj.cli.common import add_command, write_csv
 from fishmj.errors import InputError
 from fishmj.paper import paper
 from fishmj.plants import PLANTS, make_plant
-from fishmj.validation import check_state, parse_vector, read_csv_columns
+from fishmj.validation import check_not_input, check_state, parse_vector, read_csv_columns
 
 
 def add_parser(sub) -> None:
@@ -40,6 +40,7 @@ def check_action_limits(path: str, actions: np.ndarray) -> None:
 
 
 def run(args) -> int:
+    check_not_input("--out", args.out, {"--actions": args.actions})
     actions = read_csv_columns(args.actions, ["tau_u", "tau_r"], "--actions")
     check_action_limits(args.actions, actions)
     init = check_state("--init", parse_vector("--init", args.init, 6))

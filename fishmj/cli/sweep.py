@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import json
-
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
+from fishmj.files import atomic_write_text
+from fishmj.jsonio import dumps
 from fishmj.paper import paper
 from fishmj.validation import check_output_dir, check_seed, parse_int_list
 
@@ -67,7 +67,7 @@ def run(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     figures = sweep.plot(c, out, args.fig3_np)
     result = {"per_np": sweep.summarise(c), "ranking": sweep.ranking(c), "figures": figures, **ran}
-    (out / "sweep.json").write_text(json.dumps(result, indent=1))
+    atomic_write_text(out / "sweep.json", dumps(result, indent=1))
     if args.json:
         print_json(result)
     else:

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj import suite
+from fishmj.files import atomic_write_text
 from fishmj.studies import plots, stats
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
@@ -138,7 +139,7 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
         "cells": [flat_row(r) for r in records],
     }
     report["table"] = table(s, matrices, result)
-    (out / "eval.txt").write_text(report["table"] + "\n")
+    atomic_write_text(out / "eval.txt", report["table"] + "\n")
     report["seconds"] = time.perf_counter() - t0
     write_json(out / "eval.json", report)
     return report

@@ -3,8 +3,9 @@
 A *cell* is a JSON-native dict (the full description of one run); its key is a hash of its
 canonical JSON, so the same cell always maps to the same record. Every finished cell is one line
 ``{"key", "cell", "result", "error", "seconds"}`` appended and flushed at once: a crash loses only
-the cells in flight, and a rerun skips every key already recorded without an error (errored cells
-are tried again; the last record of a key wins). Backends: local processes (``spawn``, the
+the cells in flight (a torn last line is cut before the rerun appends), and a rerun skips every
+key already recorded without an error (errored cells are tried again; the last record of a key
+wins). Backends: local processes (``spawn``, the
 default) or Ray (``--backend ray``, needs ``pip install ray``).
 """
 
@@ -12,7 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import multiprocessing
 import os
 import sys
@@ -21,12 +21,12 @@ import traceback
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
-from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from fishmj.errors import InputError
+from fishmj.files import truncate_torn_tail
+from fishmj.jsonio import dumps, jsonable
 
 BACKENDS = ("local", "ray")
 CellFn = Callable[[dict], dict]
@@ -36,19 +36,6 @@ def cell_key(cell: dict) -> str:
     """Stable key of a cell: a hash of its canonical JSON."""
     text = json.dumps(cell, sort_keys=True, separators=(",", ":"))
     return hashlib.sha1(text.encode()).hexdigest()[:16]
-
-
-def jsonable(obj: Any) -> Any:
-    """``obj`` with numpy values made native and non-finite floats made None (strict JSON)."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 def load_records(path: Path) -> dict[str, dict]:
@@ -142,6 +129,7 @@ def run_grid(
     if jobs < 1:
         raise InputError(f"--jobs {jobs}: expected >= 1")
     path.parent.mkdir(parents=True, exist_ok=True)
+    truncate_torn_tail(path)  # a killed run's half record: the next one starts its own line
     records = load_records(path)
     unique = {cell_key(c): c for c in cells}
     todo = [c for k, c in unique.items() if k not in records or records[k]["error"]]
@@ -157,7 +145,7 @@ def run_grid(
         ) as bar,
     ):
         for rec in map(jsonable, runner(fn, todo, jobs)):  # as a rerun will read it back
-            fh.write(json.dumps(rec) + "\n")
+            fh.write(dumps(rec) + "\n")
             fh.flush()
             records[rec["key"]] = rec
             bar.update()

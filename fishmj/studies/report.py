@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import json
 from collections import defaultdict
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import numpy as np
 
-from fishmj.studies.grid import jsonable
+from fishmj.files import atomic_write_text
+from fishmj.jsonio import dumps
 
 
 def headline(result: dict) -> tuple[str, float]:
@@ -83,6 +83,6 @@ def text_table(
 
 
 def write_json(path: Path, obj: dict) -> Path:
-    """``obj`` as strict JSON (NaN as null) into ``path``."""
-    path.write_text(json.dumps(jsonable(obj), indent=1))
+    """``obj`` as strict JSON (NaN as null) into ``path``, atomically."""
+    atomic_write_text(path, dumps(obj, indent=1))
     return path

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.controllers import parse_spec
+from fishmj.files import atomic_write_text
 from fishmj.studies import plots
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
@@ -180,8 +181,9 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
     report["findings"] = findings(report)
     report["files"] = {k: str(v) for k, v in figures(s, conds, means, out).items()}
     report["tables"] = tables(s, conds, means)
-    (out / "robustness.txt").write_text(
-        "\n\n".join(report["tables"]) + "\n\n" + "\n".join(report["findings"]) + "\n"
+    atomic_write_text(
+        out / "robustness.txt",
+        "\n\n".join(report["tables"]) + "\n\n" + "\n".join(report["findings"]) + "\n",
     )
     report["seconds"] = time.perf_counter() - t0
     write_json(out / "robustness.json", report)
