@@ -33,9 +33,7 @@ def test_every_field_is_an_option_with_its_help_and_default(capsys):
     with pytest.raises(SystemExit):
         _args("--help")
     text = " ".join(capsys.readouterr().out.split())
-    args = _args()
     for f in dataclasses.fields(TrainConfig):
-        assert hasattr(args, f.name), f.name
         assert " ".join(f.metadata["help"].split()) in text, f.name
     assert "(default: 400,300)" in text and "(default: fish/cruise)" in text
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import sys
 import typing
 from pathlib import Path
 from typing import Any, Literal, get_args, get_origin
@@ -31,42 +32,52 @@ def add_parser(sub) -> None:
     p = add_command(sub, "train", "train PDDPG (Algorithm 1); logs and checkpoints into --out", run)
     defaults = TrainConfig()
     hints = typing.get_type_hints(TrainConfig)
-    for f in dataclasses.fields(TrainConfig):
-        flags = OPTION_NAMES.get(f.name, [f"--{f.name.replace('_', '-')}"])
+    for f in dataclasses.fields(TrainConfig):  # left out: absent from the namespace
+        kind, shown = _kind(hints[f.name], getattr(defaults, f.name))
         p.add_argument(
-            *flags,
+            *_flags(f.name),
             dest=f.name,
-            help=f.metadata["help"],
-            **_kind(hints[f.name], getattr(defaults, f.name)),
+            default=argparse.SUPPRESS,
+            help=f"{f.metadata['help']} (default: {shown})",
+            **kind,
         )
     p.add_argument("--out", default="runs/train", help="output folder")
     p.add_argument(
         "--resume",
         action="store_true",
-        help="continue from OUT/checkpoint.pt with the settings of OUT/config.json; with "
+        help="continue from OUT/checkpoint.pt (from episode 0 when the run has none yet) with "
+        "the settings of OUT/config.json, refusing options that contradict them; with "
         "--episodes N above the run's, continue it to N episodes (resumes are exact, so this is "
         "the run of N episodes)",
+    )
+    p.add_argument(
+        "--force", action="store_true", help="replace the run already in OUT (else refused)"
     )
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="last stdout line: the run summary as JSON")
 
 
-def _kind(tp: Any, default: Any) -> dict[str, Any]:
-    """argparse keywords of a TrainConfig field of type ``tp``: its parser and its default as
+def _flags(name: str) -> list[str]:
+    """The option strings of TrainConfig field ``name`` (the first shows first in --help)."""
+    return OPTION_NAMES.get(name, [f"--{name.replace('_', '-')}"])
+
+
+def _kind(tp: Any, default: Any) -> tuple[dict[str, Any], str]:
+    """argparse keywords of a TrainConfig field of type ``tp`` (its parser) and its default as
     the command line writes it."""
     if tp is bool:
-        return {"action": argparse.BooleanOptionalAction, "default": default}
+        return {"action": argparse.BooleanOptionalAction}, str(default)
     if get_origin(tp) is Literal:
-        return {"choices": list(get_args(tp)), "default": default}
+        return {"choices": list(get_args(tp))}, default
     if tp is dict:  # task_kwargs: KEY=VALUE items, checked against the task's arguments
-        return {"action": "append", "metavar": "KEY=VALUE", "default": []}
+        return {"action": "append", "metavar": "KEY=VALUE"}, "none"
     if get_origin(tp) in (list, tuple):
         args = get_args(tp)
         length = len(args) if get_origin(tp) is tuple else None
         shown = ",".join(map(str, default))
-        return {"type": _comma_list(args[0], length), "metavar": "V,V,...", "default": shown}
-    return {"type": tp, "default": default}
+        return {"type": _comma_list(args[0], length), "metavar": "V,V,..."}, shown
+    return {"type": tp}, str(default)
 
 
 def _comma_list(item: type, length: int | None):
@@ -82,18 +93,29 @@ def _comma_list(item: type, length: int | None):
     return parse
 
 
-def config_from_args(args) -> TrainConfig:
-    """The TrainConfig an argument namespace asks for."""
-    if args.plant not in PLANTS:
-        raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
-    if args.task not in TASKS:
-        raise InputError(f"--task {args.task!r}: expected one of {', '.join(TASKS)}")
-    kw = {f.name: getattr(args, f.name) for f in dataclasses.fields(TrainConfig)}
-    names = [f.name for f in dataclasses.fields(TASKS[args.task])]
-    kw["task_kwargs"] = parse_key_values("--task-arg", args.task_kwargs or [], names)
-    for s in kw["seeds"]:
+def given_options(args) -> dict[str, Any]:
+    """The TrainConfig fields the command line sets (the options left out are absent)."""
+    return {
+        f.name: getattr(args, f.name) for f in dataclasses.fields(TrainConfig) if f.name in args
+    }
+
+
+def config_from_args(args, base: TrainConfig | None = None) -> TrainConfig:
+    """``base`` (default: TrainConfig()) with the options an argument namespace gives; a new
+    ``--task`` without ``--task-arg`` starts from that task's own arguments."""
+    base = base or TrainConfig()
+    kw = given_options(args)
+    if kw.get("plant", base.plant) not in PLANTS:
+        raise InputError(f"--plant {kw['plant']!r}: expected one of {', '.join(PLANTS)}")
+    task = kw.get("task", base.task)
+    if task not in TASKS:
+        raise InputError(f"--task {task!r}: expected one of {', '.join(TASKS)}")
+    if "task_kwargs" in kw or task != base.task:
+        names = [f.name for f in dataclasses.fields(TASKS[task])]
+        kw["task_kwargs"] = parse_key_values("--task-arg", kw.get("task_kwargs", []), names)
+    for s in kw.get("seeds", ()):
         check_seed("--seed", s)
-    return TrainConfig(**kw)
+    return dataclasses.replace(base, **kw)
 
 
 def resumed_config(path: Path) -> TrainConfig:
@@ -135,40 +157,81 @@ def _same_kind(value, default) -> bool:
     return isinstance(value, list) and all(_same_kind(v, d) for v, d in zip(value, default))
 
 
-def extended(cfg: TrainConfig, episodes: int) -> TrainConfig:
-    """``cfg`` continued to ``episodes`` (a resumed run can only grow: its policy is exported
-    when the last episode ends)."""
-    if episodes < cfg.episodes:
+def resumed(saved: TrainConfig, args, path: Path) -> TrainConfig:
+    """The run ``path`` (its config.json) holds, continued to the ``--episodes`` given (a
+    resumed run can only grow: its policy is exported when the last episode ends); any other
+    option that differs from ``saved`` is an InputError naming it and the saved value."""
+    wanted = config_from_args(args, saved)
+    clash = [
+        n
+        for n in given_options(args)
+        if n != "episodes" and getattr(wanted, n) != getattr(saved, n)
+    ]
+    if clash:
+        flags = ", ".join(f"{_flags(n)[0]} {_shown(getattr(wanted, n))}" for n in clash)
+        kept = ", ".join(f"{n}={_shown(getattr(saved, n))}" for n in clash)
         raise InputError(
-            f"--episodes {episodes} with --resume: the run has {cfg.episodes} episodes; "
-            "a resumed run can only be extended"
+            f"--resume: {flags} contradict{'s' * (len(clash) == 1)} the run's {path} ({kept}); "
+            "leave them out to continue it, or start a new run with --force"
         )
-    return dataclasses.replace(cfg, episodes=episodes)
+    if wanted.episodes < saved.episodes:
+        raise InputError(
+            f"--episodes {wanted.episodes} with --resume: the run has {saved.episodes} "
+            "episodes; a resumed run can only be extended"
+        )
+    return wanted
+
+
+def _shown(value: Any) -> str:
+    """A config value as the command line writes it."""
+    if isinstance(value, list | tuple):
+        return ",".join(map(str, value))
+    if isinstance(value, dict):
+        return " ".join(f"{k}={_shown(v)}" for k, v in value.items()) or "none"
+    return str(value)
+
+
+def _trainer(args, out: Path):
+    """The Trainer the command asks for: the run in ``out`` resumed (``--resume``), or a new
+    one (refused where ``out`` holds a run, unless ``--force``, which replaces its files)."""
+    from fishmj.pddpg.trainer import Trainer, run_files
+
+    if args.resume and args.force:
+        raise InputError("--force with --resume: expected one of them (replace or continue)")
+    if not args.resume:
+        cfg = config_from_args(args)
+        earlier = run_files(out)
+        if earlier and not args.force:
+            names = ", ".join(p.name for p in earlier[:3]) + (", ..." if len(earlier) > 3 else "")
+            raise InputError(
+                f"--out {out}: holds an earlier run ({names}); continue it with --resume or "
+                "replace it with --force"
+            )
+        for p in earlier:
+            p.unlink()
+        return Trainer(cfg, out)
+    cfg = resumed(resumed_config(out / "config.json"), args, out / "config.json")
+    if not (out / "checkpoint.pt").exists():  # killed before its first checkpoint
+        print(f"--resume: {out} has no checkpoint yet; training from episode 0", file=sys.stderr)
+        return Trainer(cfg, out)
+    try:
+        return Trainer(cfg, out, resume=True)
+    except InputError as exc:  # an empty or damaged checkpoint (names the file)
+        raise InputError(f"--resume: {exc}") from None
+    except (KeyError, RuntimeError, ValueError) as exc:  # tensors of another config
+        first = str(exc).strip().splitlines()[0]
+        raise InputError(
+            f"--resume: {out / 'checkpoint.pt'} is damaged or does not match "
+            f"{out / 'config.json'} ({first})"
+        ) from None
 
 
 def run(args) -> int:
-    from fishmj.pddpg.trainer import Trainer
-
     if args.threads < 1:
         raise InputError(f"--threads {args.threads}: expected >= 1")
     torch.set_num_threads(args.threads)
     out = check_output_dir("--out", args.out)
-    if args.resume:
-        cfg = resumed_config(out / "config.json")
-        if args.episodes != TrainConfig().episodes:
-            cfg = extended(cfg, args.episodes)
-        try:
-            trainer = Trainer(cfg, out, resume=True)
-        except InputError as exc:  # a missing, empty or damaged checkpoint (names the file)
-            raise InputError(f"--resume: {exc}") from None
-        except (KeyError, RuntimeError, ValueError) as exc:  # tensors of another config
-            first = str(exc).strip().splitlines()[0]
-            raise InputError(
-                f"--resume: {out / 'checkpoint.pt'} is damaged or does not match "
-                f"{out / 'config.json'} ({first})"
-            ) from None
-    else:
-        trainer = Trainer(config_from_args(args), out)
+    trainer = _trainer(args, out)
     status = trainer.run(progress=not args.no_progress)
     summary = {"status": status, **trainer.summary()}
     if args.json:

@@ -8,7 +8,8 @@ of a finished slot are discarded), so every slot's result is its single run's: t
 updates up to float round-off of the batched matmuls (which the closed loop amplifies over
 episodes, as it would any change of BLAS kernel); see tests/test_pddpg_trainer.py.
 
-Logs ``log.csv`` (one row per slot and episode: return, mean actor and critic loss, Done),
+Writes ``config.json`` first (so a folder with a log row always says what run it holds), logs
+``log.csv`` (one row per slot and episode: return, mean actor and critic loss, Done),
 checkpoints ``checkpoint.pt`` every ``checkpoint_every`` episodes and on SIGINT/SIGTERM, and
 writes ``policy_s{seed}_np{N_p}.npz`` per slot and ``summary.json`` at the end.
 """
@@ -26,6 +27,7 @@ import torch
 from tqdm import tqdm
 
 from fishmj.controllers.pddpg.policy import save_policy
+from fishmj.files import atomic_write_text, atomic_writer
 from fishmj.pddpg.agent import DDPG
 from fishmj.pddpg.buffer import ReplayBuffer
 from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint
@@ -48,6 +50,8 @@ LOG_COLUMNS = [
 ]
 # The environment playing each training task (fishmj/pddpg/tasks.py).
 ENVIRONMENTS = {"fish/cruise": FixPointEnv, "school/follow": FollowEnv}
+# The files a run writes into its folder (and --force replaces).
+RUN_FILES = ("config.json", "log.csv", "checkpoint.pt", "checkpoint.tmp", "summary.json")
 # Per-slot running sums of the current episode.
 _ACC = ["return", "actor_loss", "critic_loss", "updates", "steps", "predicted", "reached"]
 
@@ -72,6 +76,7 @@ class Trainer:
         self._stop = False
         if resume:
             self._load(load_checkpoint(self.out / "checkpoint.pt"))
+        self._write_config()
         self._write_log_header()
 
     # ---- the algorithm -------------------------------------------------------------------
@@ -206,7 +211,7 @@ class Trainer:
             **self.env.state_dict(),
         }
         save_checkpoint(self.out / "checkpoint.pt", state)
-        (self.out / "config.json").write_text(json.dumps(self.cfg.to_dict(), indent=1))
+        self._write_config()
 
     def _load(self, sd: dict) -> None:
         self.steps, self.updates = int(sd["steps"]), int(sd["updates"])
@@ -222,9 +227,13 @@ class Trainer:
         self.buffer.load_state_dict(sd)
         self.env.load_state_dict(sd)
 
+    def _write_config(self) -> None:
+        atomic_write_text(self.out / "config.json", json.dumps(self.cfg.to_dict(), indent=1))
+
     def _write_log_header(self) -> None:
-        """(Re)write log.csv: the header and the rows up to the checkpoint being resumed."""
-        with (self.out / "log.csv").open("w") as fh:
+        """(Re)write log.csv atomically: the header and the rows up to the checkpoint being
+        resumed (a row a kill tore after it is dropped)."""
+        with atomic_writer(self.out / "log.csv") as fh:
             fh.write(",".join(LOG_COLUMNS) + "\n")
             fh.writelines(_csv_line(row) for row in self.rows)
 
@@ -255,7 +264,7 @@ class Trainer:
         }
 
     def _write_summary(self) -> None:
-        (self.out / "summary.json").write_text(json.dumps(self.summary(), indent=1))
+        atomic_write_text(self.out / "summary.json", json.dumps(self.summary(), indent=1))
 
     def _postfix(self) -> str:
         recent = self.rows[-20 * self.k :]
@@ -269,6 +278,14 @@ class Trainer:
 
 def _csv_line(row: list) -> str:
     return ",".join(repr(float(v)) if isinstance(v, float) else str(v) for v in row) + "\n"
+
+
+def run_files(out_dir: str | Path) -> list[Path]:
+    """The files of an earlier run in ``out_dir`` (empty: none is there)."""
+    out = Path(out_dir)
+    return [p for p in map(out.joinpath, RUN_FILES) if p.exists()] + sorted(
+        out.glob("policy_s*_np*.npz")
+    )
 
 
 def resume_trainer(out_dir: str | Path) -> Trainer:

@@ -3,7 +3,7 @@
 Each job is one ``fishmj train`` process (one thread) writing into its own folder under the
 sweep folder; by default a job trains all seeds of one N_p stacked (``stack="seeds"``), or one
 (seed, N_p) slot per job (``"none"``), or the whole grid in one process (``"all"``). A job with a
-``summary.json`` is skipped and one with a checkpoint resumes, so a sweep can be re-run after a
+``summary.json`` is skipped and one with a run started resumes, so a sweep can be re-run after a
 kill. Jobs run as local processes (``backend="local"``, ``jobs`` at a time) or as Ray tasks of
 one CPU each (``backend="ray"``; ``ray.init(address=...)`` joins a cluster, default local).
 Curves are the mean over seeds with min-max shading, Done summed over seeds (Fig. 3).
@@ -50,7 +50,7 @@ class Job:
             "--json",
             *train_args,
         ]
-        if (self.out / "checkpoint.pt").is_file():
+        if (self.out / "config.json").is_file():  # a run was started there
             cmd.append("--resume")
         return cmd
 
