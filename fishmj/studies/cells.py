@@ -1,9 +1,12 @@
 """One study cell: an episode of a suite task with one controller on one plant, scored.
 
 Cell: ``{"task": "fish/circle", "controller": SPEC, "plant": "mujoco", "plant_kwargs": {...},
-"seed": 0, "time_limit": 20.0}``, SPEC a controller spec (:mod:`fishmj.controllers.spec`, e.g.
-``pddpg+np=3+predict=off``: the policy trained with N_p = 3); a spec that reads the policy
-folder, given one, adds ``"policies": DIR``. Every fish of the task is driven by SPEC
+"seed": 0, "time_limit": 20.0, "inputs": {...}}``, SPEC a controller spec
+(:mod:`fishmj.controllers.spec`, e.g. ``pddpg+np=3+predict=off``: the policy trained with
+N_p = 3); a spec that reads the policy folder, given one, adds ``"policies": DIR``. ``inputs``
+holds the fishmj version and the content hash of every policy and layout file the cell reads,
+so that the cell's key (:func:`fishmj.studies.grid.cell_key`) changes, and a study reruns it,
+when one of them is replaced. Every fish of the task is driven by SPEC
 (school/follow: its leader too, as ``fishmj run --controller`` does).
 
 Score (suite-style, 0-1000): the task's own episode return times 1000 / T, T the time limit's
@@ -19,10 +22,13 @@ import inspect
 import re
 from pathlib import Path
 
-from fishmj import suite
+from fishmj import __version__, suite
 from fishmj.controllers import controller_from_spec, parse_spec
+from fishmj.controllers.spec import POLICY_FILES
 from fishmj.evaluation import episode_metrics
+from fishmj.files import file_digest
 from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.suite.layouts import layout_path
 
 
 def _factory_defaults(task: str) -> dict:
@@ -102,7 +108,28 @@ def make_cell(
     }
     if policy_dir is not None and parse_spec(controller).reads_policy_folder:
         cell["policies"] = str(policy_dir.resolve())
+    files = input_files(task, controller, policy_dir)
+    cell["inputs"] = {
+        "fishmj": __version__,
+        "files": {str(p): file_digest(p) if p.is_file() else "missing" for p in files},
+    }
     return cell
+
+
+def input_files(task: str, controller: str, policy_dir: Path | None = None) -> list[Path]:
+    """The policy files (either role's) and the layout file an episode of ``task`` driven by
+    ``controller`` reads, resolved."""
+    spec = parse_spec(controller)
+    files = []
+    if spec.name in POLICY_FILES:
+        from fishmj.controllers.pddpg import default_policy  # late: torch loads slowly
+
+        for role in ("leader", "follower"):
+            files.append(Path(spec.kwargs(role, policy_dir).get("policy") or default_policy(role)))
+    layout = _factory_defaults(task).get("layout")
+    if isinstance(layout, str):
+        files.append(layout_path(layout))
+    return [p.resolve() for p in files]
 
 
 def _policy_dir(cell: dict) -> Path | None:

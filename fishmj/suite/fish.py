@@ -43,6 +43,7 @@ if TYPE_CHECKING:
     from fishmj.suite.episode import Episode
 
 SUITE = containers.TaggedTasks()
+TARGET_TRIES = 10_000  # draws of sample_target before it names min_distance as impossible
 CIRCLE_STEADY_S = 10.0  # s: the circle's "once following" (a quarter lap, well after catching up)
 
 
@@ -63,11 +64,18 @@ def sample_target(
     min_target_distance: float = 1.0,
 ) -> np.ndarray:
     """A target (2,) uniform in [spawn_low, spawn_high]^2 at least ``min_target_distance``
-    from ``start_xy`` (rejection sampling)."""
-    while True:
+    from ``start_xy`` (rejection sampling, ``TARGET_TRIES`` draws at most, then an InputError
+    naming ``min_distance``, the task argument that makes the draw impossible)."""
+    for _ in range(TARGET_TRIES):
         target = rng.uniform(spawn_low, spawn_high, 2)
         if np.hypot(*(target - start_xy)) >= min_target_distance:
             return target
+    diagonal = np.sqrt(2.0) * (spawn_high - spawn_low)
+    raise InputError(
+        f"min_distance={min_target_distance:g}: no target in [{spawn_low:g}, {spawn_high:g}]^2 m "
+        f"is that far from the start ({start_xy[0]:.2f}, {start_xy[1]:.2f}) in {TARGET_TRIES} "
+        f"draws; expected min_distance well below the square's diagonal, {diagonal:.2f} m"
+    )
 
 
 def sample_fixpoint(
@@ -184,14 +192,17 @@ class Circle(TargetTask):
 
     def metrics(self, episode: Episode) -> dict:
         """Adds ``steady_distance_m``: the mean distance to the current target point from
-        ``CIRCLE_STEADY_S`` on (NaN for a shorter episode)."""
+        ``CIRCLE_STEADY_S`` on (NaN for a shorter episode, with ``steady_distance_note``
+        saying why: JSON output writes it null)."""
         d, _ = target_error(episode.states[:, 0], episode.targets[:, 0])
-        steady = (
-            metrics.steady_distance(d, episode.t, CIRCLE_STEADY_S)
-            if episode.t[-1] >= CIRCLE_STEADY_S
-            else float("nan")
-        )
-        return super().metrics(episode) | {"steady_distance_m": steady}
+        out = super().metrics(episode)
+        if episode.t[-1] < CIRCLE_STEADY_S:
+            note = (
+                f"no samples: the episode ends at {episode.t[-1]:.1f} s, before the steady "
+                f"window from {CIRCLE_STEADY_S:g} s"
+            )
+            return out | {"steady_distance_m": float("nan"), "steady_distance_note": note}
+        return out | {"steady_distance_m": metrics.steady_distance(d, episode.t, CIRCLE_STEADY_S)}
 
 
 _FIX_POINT = paper()["scenarios"]["fix_point"]

@@ -22,6 +22,7 @@ from fishmj.validation import (
 )
 
 TASKS_DIR = data_path("tasks")
+MAX_FOLLOWERS = 127  # a school of 128 fish, twice tasks/school64.json
 
 
 @dataclass(frozen=True)
@@ -39,11 +40,15 @@ def available() -> list[str]:
     return sorted(p.stem for p in TASKS_DIR.glob("*.json"))
 
 
+def layout_path(name_or_path: str) -> Path:
+    """The file of layout ``name_or_path``: ``tasks/<name>.json`` for a bare name."""
+    path = Path(name_or_path)
+    return TASKS_DIR / f"{name_or_path}.json" if not path.suffix else path
+
+
 def load_layout(name_or_path: str) -> Layout:
     """Layout ``tasks/<name>.json`` or a JSON file path; errors name the file and the field."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = TASKS_DIR / f"{name_or_path}.json"
+    path = layout_path(name_or_path)
     if not path.is_file():
         raise InputError(f"layout {name_or_path!r}: no such layout; expected one of {available()}")
     try:
@@ -74,6 +79,12 @@ def layout_from_dict(data: dict) -> Layout:
         isinstance(f, dict) and {"d_f", "phi_f_deg"} <= set(f) for f in followers
     ):
         raise InputError('followers: expected a list of {"d_f": m, "phi_f_deg": deg}')
+    if len(followers) > MAX_FOLLOWERS:
+        raise InputError(
+            f"followers: {len(followers)} in the layout; expected at most {MAX_FOLLOWERS} "
+            "(every step simulates every fish and the school's contacts, so a larger school "
+            "runs for hours)"
+        )
     d_f = np.array([check_positive("d_f", f["d_f"]) for f in followers], dtype=float)
     phi = np.deg2rad(
         [check_number("phi_f_deg", f["phi_f_deg"], -math.inf, False) for f in followers]
