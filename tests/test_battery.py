@@ -1,0 +1,238 @@
+"""Issue 29's battery, replayed through the real CLI and grouped by kind: runs keep what they
+had (no output onto an input, no earlier run replaced, no torn log resumed), caches are keyed on
+the files they read, ``--json`` is strict JSON, and no input hangs. Each case answers in
+well under 10 s."""
+
+from __future__ import annotations
+
+import ast
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+import fishmj.cli
+from fishmj.cli import main
+from fishmj.cli.common import print_json
+from fishmj.controllers.pddpg.policy import save_policy
+from fishmj.files import atomic_write_text
+from fishmj.studies import cells
+from fishmj.suite.layouts import layout_path
+
+TINY_TRAIN = [
+    *("train", "--plant", "analytic", "--episodes", "2", "--learning-starts", "5"),
+    *("--batch-size", "4", "--task-arg", "time_limit=0.5", "--no-progress"),
+]
+TINY_EVAL = [
+    *("eval", "--tasks", "fish/cruise", "--plant", "analytic", "--seeds", "2"),
+    *("--jobs", "1", "--reps", "100", "--json"),
+]
+
+
+def _strict(line: str) -> dict:
+    """``line`` parsed by a strict parser: NaN, Infinity and -Infinity are refused."""
+
+    def refuse(name: str):
+        raise ValueError(f"not strict JSON: {name}")
+
+    return json.loads(line, parse_constant=refuse)
+
+
+def _cli(capsys, argv: list[str]) -> tuple[int, list[str], list[str]]:
+    """Exit status, stdout lines and stderr lines of ``fishmj ARGV``."""
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out.strip().splitlines(), err.strip().splitlines()
+
+
+def _refused(capsys, argv: list[str], *needles: str) -> str:
+    """The one stderr line of ``argv``, which must exit 2 and name every needle."""
+    code, _, err = _cli(capsys, argv)
+    assert code == 2 and len(err) == 1, err
+    assert all(n in err[0] for n in needles), err[0]
+    return err[0]
+
+
+def _policy(path: Path, role: str, seed: int) -> None:
+    """An untrained N_p = 3 policy of ``role`` (the format ``fishmj train`` writes)."""
+    gen = torch.Generator().manual_seed(seed)
+    layers = [torch.randn(2, 8, generator=gen), torch.zeros(8)]
+    layers += [torch.randn(8, 2, generator=gen), torch.zeros(2)]
+    meta = {"role": role, "n_p": 3, "thrust_half_range": 3.0 if role == "leader" else 4.0}
+    meta |= {"moment_limit": 6.0, "d_max": 6.0, "yaw_rate_threshold_deg_s": 30.0}
+    save_policy(path, layers, meta)
+
+
+# ----- runs keep what they had -----------------------------------------------------------
+def test_simulate_out_onto_its_actions_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    actions = tmp_path / "a.csv"
+    actions.write_text("tau_u,tau_r\n1,0\n")
+    _refused(capsys, ["simulate", "--actions", "a.csv", "--out", "./a.csv"], "--out", "--actions")
+    assert actions.read_text() == "tau_u,tau_r\n1,0\n"
+
+
+def test_train_onto_an_earlier_run_is_refused_unless_forced(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert _cli(capsys, [*TINY_TRAIN, "--out", out])[0] == 0
+    log = (out / "log.csv").read_text()
+    _refused(capsys, [*TINY_TRAIN, "--seed", "1", "--out", out], "--out", "--resume", "--force")
+    assert (out / "log.csv").read_text() == log
+    _refused(capsys, [*TINY_TRAIN, "--out", out, "--force", "--resume"], "--force", "--resume")
+    assert _cli(capsys, [*TINY_TRAIN, "--seed", "1", "--out", out, "--force"])[0] == 0
+    assert json.loads((out / "config.json").read_text())["seeds"] == [1]
+    assert not (out / "policy_s0_np5.npz").exists() and (out / "policy_s1_np5.npz").exists()
+
+
+def test_resume_refuses_flags_that_contradict_the_saved_config(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert _cli(capsys, [*TINY_TRAIN, "--out", out])[0] == 0
+    resume = ["train", "--resume", "--out", out, "--no-progress"]
+    line = _refused(
+        capsys,
+        [*resume, "--plant", "mujoco", "--role", "follower", "--lr", "1e-3"],
+        "--plant mujoco",
+        "--role follower",
+        "--lr 0.001",
+        "plant=analytic",
+    )
+    assert "--episodes" not in line
+    # the saved values themselves, and a longer run, are no contradiction
+    assert _cli(capsys, [*resume, "--plant", "analytic", "--episodes", "3"])[0] == 0
+
+
+def test_resume_of_a_run_killed_before_its_first_checkpoint(tmp_path, capsys):
+    """What SIGKILL right after episode 0 leaves (config.json, a log row, the last one torn, an
+    empty checkpoint.tmp) resumes into the run an uninterrupted one gives."""
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    assert _cli(capsys, [*TINY_TRAIN, "--out", full])[0] == 0
+    cut.mkdir()
+    (cut / "config.json").write_text((full / "config.json").read_text())
+    lines = (full / "log.csv").read_text().splitlines(keepends=True)
+    (cut / "log.csv").write_text(lines[0] + lines[1] + lines[2][:9])
+    (cut / "checkpoint.tmp").write_bytes(b"")
+    code, _, err = _cli(capsys, ["train", "--resume", "--out", cut, "--no-progress"])
+    assert code == 0 and any("no checkpoint yet" in e for e in err)
+    assert (cut / "log.csv").read_text() == (full / "log.csv").read_text()
+
+
+def test_eval_resumes_past_a_torn_last_record(tmp_path, capsys):
+    argv = [*TINY_EVAL, "--controllers", "los", "--out", tmp_path]
+    code, out, _ = _cli(capsys, argv)
+    assert code == 0
+    first = _strict(out[-1])
+    path = tmp_path / "cells.jsonl"
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text(lines[0] + lines[1][: len(lines[1]) // 2])  # killed while writing cell 2
+    code, out, _ = _cli(capsys, argv)
+    assert code == 0
+    again = path.read_text().splitlines()
+    assert len(again) == 2 and all(_strict(line)["result"] for line in again)
+    assert [c["score"] for c in _strict(out[-1])["cells"]] == [c["score"] for c in first["cells"]]
+
+
+def test_an_atomic_write_that_fails_keeps_the_old_file(tmp_path):
+    path = tmp_path / "report.json"
+    atomic_write_text(path, "old")
+    with pytest.raises(TypeError):
+        atomic_write_text(path, None)  # type: ignore[arg-type]
+    assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+# ----- caches keyed on what they depend on -----------------------------------------------
+def test_a_replaced_policy_reruns_its_cells(tmp_path, capsys):
+    policies = tmp_path / "policies"
+    policies.mkdir()
+    for role in ("leader", "follower"):
+        _policy(policies / f"{role}_np3.npz", role, seed=0)
+    argv = [*TINY_EVAL, "--controllers", "pddpg+np=3", "--policies", policies]
+    argv += ["--seeds", "1", "--out", tmp_path / "eval"]
+    code, out, _ = _cli(capsys, argv)
+    before = _strict(out[-1])["cells"][0]
+    _policy(policies / "leader_np3.npz", "leader", seed=1)
+    code, out, _ = _cli(capsys, argv)
+    after = _strict(out[-1])["cells"][0]
+    assert code == 0 and after["key"] != before["key"]
+    assert after["score"] != before["score"]
+    assert len((tmp_path / "eval" / "cells.jsonl").read_text().splitlines()) == 2
+
+
+def test_a_cell_key_covers_the_fishmj_version_and_the_layout_file(monkeypatch):
+    cell = cells.make_cell("school/square", "los", "analytic", {}, 0, 20.0)
+    assert any(Path(p).name == "square.json" for p in cell["inputs"]["files"])
+    monkeypatch.setattr(cells, "__version__", "0.0.0-other")
+    assert cells.make_cell("school/square", "los", "analytic", {}, 0, 20.0) != cell
+
+
+# ----- strict JSON -----------------------------------------------------------------------
+def test_print_json_writes_null_for_nan_and_infinity(capsys):
+    import numpy as np
+
+    print_json({"a": float("nan"), "b": [np.float32("inf"), -np.inf], "c": np.arange(2)})
+    assert _strict(capsys.readouterr().out) == {"a": None, "b": [None, None], "c": [0, 1]}
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "fish/circle", "--plant", "analytic", "--task-arg", "time_limit=5", "--json"],
+        ["check", "los", "--plant", "analytic", "--episodes", "1", "--circle-steps", "30"]
+        + ["--json"],
+        ["sysid", "analytic", "--json"],
+        [*TINY_TRAIN[:-1], "--json", "--no-progress", "--out", "{tmp}"],
+    ],
+    ids=["run-circle-short", "check-short-circle", "sysid", "train"],
+)
+def test_json_output_is_strict(tmp_path, capsys, argv):
+    code, out, _ = _cli(capsys, [a.replace("{tmp}", str(tmp_path)) for a in argv])
+    assert code == 0
+    result = _strict(out[-1])
+    if argv[0] == "run":
+        assert result["steady_distance_m"] is None and "10 s" in result["steady_distance_note"]
+
+
+def test_every_json_command_prints_through_print_json():
+    """The one strict encoder covers every command: no CLI module writes JSON any other way."""
+    for path in Path(fishmj.cli.__file__).parent.glob("*.py"):
+        if path.name == "common.py":
+            continue
+        tree = ast.parse(path.read_text())
+        calls = {
+            f"{n.func.value.id}.{n.func.attr}"
+            for n in ast.walk(tree)
+            if isinstance(n, ast.Call)
+            and isinstance(n.func, ast.Attribute)
+            and isinstance(n.func.value, ast.Name)
+        }
+        assert not calls & {"json.dumps", "json.dump"}, path.name
+
+
+# ----- no hangs --------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["run", "fish/cruise", "--plant", "analytic", "--task-arg", "min_distance=100"], None),
+        (
+            ["train", "--plant", "analytic", "--task-arg", "min_distance=100", "--out", "{tmp}"],
+            None,
+        ),
+        (["train", "--plant", "analytic", "--lr", "nan", "--out", "{tmp}"], "lr"),
+        (["train", "--plant", "analytic", "--gamma", "nan", "--out", "{tmp}"], "gamma"),
+        (["run", "school/square", "--plant", "analytic", "--task-arg", "layout={layout}"], None),
+    ],
+    ids=[
+        "run-min-distance",
+        "train-min-distance",
+        "train-lr-nan",
+        "train-gamma-nan",
+        "layout-1000",
+    ],
+)
+def test_impossible_or_endless_input_is_an_error(tmp_path, capsys, argv, needle):
+    layout = json.loads(layout_path("square").read_text())
+    layout["followers"] = [{"d_f": 0.5, "phi_f_deg": 180.0}] * 1000
+    (tmp_path / "big.json").write_text(json.dumps(layout))
+    argv = [a.format(tmp=tmp_path / "out", layout=tmp_path / "big.json") for a in argv]
+    default = "followers" if "layout" in argv[-1] else "min_distance"
+    _refused(capsys, argv, needle or default)
