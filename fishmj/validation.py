@@ -10,9 +10,11 @@ import csv
 import inspect
 import math
 import re
-from collections.abc import Callable, Iterable
+import sys
+import types
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, Union, get_args, get_origin
 
 import numpy as np
 
@@ -187,6 +189,83 @@ def parse_key_values(option: str, items: Iterable[str], valid: Iterable[str]) ->
             raise InputError(f"{option} {key!r}: unknown key; expected one of {', '.join(valid)}")
         out[key] = parse_value(text)
     return out
+
+
+# ----- typed arguments (task and plant arguments, by their annotations) --------------------
+def check_arguments(func: Callable, kwargs: dict[str, Any], exclude: Iterable[str] = ()) -> None:
+    """InputError naming the first of ``kwargs`` that is not of the type ``func``'s signature
+    (a class: its constructor) annotates for it (see :func:`check_typed`)."""
+    hints = annotations(func)
+    for name, value in kwargs.items():
+        if name in hints and name not in exclude:
+            check_typed(name, value, hints[name])
+
+
+def annotations(func: Callable) -> dict[str, Any]:
+    """The annotations of ``func``'s parameters, evaluated (one that cannot be, e.g. a name
+    imported only for type checkers, is left out)."""
+    scope = sys.modules[func.__module__].__dict__
+    out = {}
+    for p in inspect.signature(func).parameters.values():
+        try:
+            out[p.name] = (
+                eval(p.annotation, scope) if isinstance(p.annotation, str) else p.annotation
+            )
+        except Exception:  # noqa: BLE001 - an annotation for type checkers only
+            continue
+    return out
+
+
+def check_typed(name: str, value: Any, hint: Any) -> Any:
+    """``value`` when it is of type ``hint`` (bool, int, float, str, a Literal, tuple[X, Y] or
+    tuple[X, ...], a class, a union of these, None), else InputError naming ``name``: an int
+    stands for a float, any sequence for a tuple; other hints accept anything."""
+    if not _fits(value, hint):
+        raise InputError(f"{name}={value!r}: expected {_describe(hint)}")
+    return value
+
+
+def _fits(value: Any, hint: Any) -> bool:
+    origin, args = get_origin(hint), get_args(hint)
+    if hint is None or hint is type(None):
+        return value is None
+    if origin in (Union, types.UnionType):
+        return any(_fits(value, a) for a in args)
+    if origin is Literal:
+        return isinstance(value, str | bool | int) and value in args
+    if hint is bool:
+        return isinstance(value, bool | np.bool_)
+    if hint in (int, float):
+        kinds = (int, np.integer) if hint is int else (int, float, np.integer, np.floating)
+        return isinstance(value, kinds) and not isinstance(value, bool | np.bool_)
+    if hint is tuple or origin is tuple:
+        if isinstance(value, str | bytes | dict) or not isinstance(value, Sequence | np.ndarray):
+            return False
+        if len(args) == 2 and args[1] is Ellipsis:
+            return all(_fits(v, args[0]) for v in value)
+        return not args or (len(value) == len(args) and all(map(_fits, value, args)))
+    if isinstance(hint, type) and hint is not inspect.Parameter.empty:
+        try:
+            return isinstance(value, hint)
+        except TypeError:  # a Protocol that is not runtime-checkable: checked where it is used
+            return True
+    return True
+
+
+def _describe(hint: Any) -> str:
+    origin, args = get_origin(hint), get_args(hint)
+    if hint is None or hint is type(None):
+        return "none"
+    if origin in (Union, types.UnionType):
+        return " or ".join(_describe(a) for a in args)
+    if origin is Literal:
+        return f"one of {', '.join(map(str, args))}"
+    if hint is tuple or origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return "a comma list of numbers" if args[0] in (int, float) else "a comma list"
+        return f"{len(args)} comma-separated numbers" if args else "a comma list"
+    names = {bool: "on or off", int: "an integer", float: "a number", str: "a name"}
+    return names.get(hint, f"a {getattr(hint, '__name__', hint)}")
 
 
 # ----- files -----------------------------------------------------------------------------

@@ -236,3 +236,30 @@ def test_impossible_or_endless_input_is_an_error(tmp_path, capsys, argv, needle)
     argv = [a.format(tmp=tmp_path / "out", layout=tmp_path / "big.json") for a in argv]
     default = "followers" if "layout" in argv[-1] else "min_distance"
     _refused(capsys, argv, needle or default)
+
+
+# ----- task and plant arguments, typed by their signatures -------------------------------
+RUN = ["run", "--plant", "analytic", "--task-arg", "time_limit=1"]
+
+
+@pytest.mark.parametrize(
+    "task, options, needle",
+    [
+        ("fish/circle", ["--task-arg", "center=abc"], "center="),
+        ("fish/circle", ["--task-arg", "center=1,2,3"], "center="),
+        ("fish/circle", ["--task-arg", "start_jitter=0.1"], "start_jitter="),
+        ("fish/circle", ["--task-arg", "radius=1e9"], "radius"),
+        ("fish/cruise", ["--task-arg", "terminate_on_success=maybe"], "terminate_on_success="),
+        ("school/square", ["--task-arg", "layout=5"], "layout="),
+        ("school/square", ["--task-arg", "n_followers=abc"], "n_followers="),
+        ("school/square", ["--followers", ""], "--followers"),
+        ("fish/circle", ["--plant-arg", "substeps=1.7"], "substeps="),
+        ("fish/circle", ["--plant", "mujoco", "--plant-arg", "noise_std=abc"], "noise_std="),
+        ("fish/circle", ["--plant", "mujoco", "--plant-arg", "seed=-1"], "seed"),
+        ("fish/circle", ["--plant", "mujoco", "--plant-arg", "mass_scale=abc"], "mass_scale="),
+        ("fish/circle", ["--plant", "mujoco", "--plant-arg", "current=1"], "current="),
+    ],
+    ids=lambda v: v if isinstance(v, str) and "/" not in v else None,
+)
+def test_untyped_task_and_plant_arguments_name_their_key(capsys, task, options, needle):
+    _refused(capsys, [RUN[0], task, *RUN[1:], *options], needle)

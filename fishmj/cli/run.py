@@ -123,10 +123,10 @@ def controller_names(task, args) -> tuple[list[str], dict]:
     )
     followers = (
         check_specs("--followers", args.followers.split(","))
-        if args.followers
+        if args.followers is not None
         else check_specs("--controller", [args.controller]) * n_followers
     )
-    if args.followers and len(followers) != n_followers:
+    if args.followers is not None and len(followers) != n_followers:
         raise InputError(f"--followers {args.followers}: the task has {n_followers} followers")
     if n_followers == 0:
         return [leader], {}

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 from fishmj.errors import InputError
 from fishmj.plants.base import Plant
+from fishmj.validation import check_arguments, check_seed
 
 
 def _analytic(**kw) -> Plant:
@@ -19,19 +20,33 @@ def _analytic(**kw) -> Plant:
                 f"{name}: not an argument of the analytic plant (expected one of "
                 f"{', '.join(known)})"
             )
+    check_arguments(AnalyticPlant, kw)
     return AnalyticPlant(**kw)
 
 
 def _mujoco(**kw) -> Plant:
     from fishmj.plants.mujoco import MujocoPlant
 
+    check_mujoco_arguments(kw)
     return MujocoPlant(exact=False, **kw)
 
 
 def _mujoco_exact(**kw) -> Plant:
     from fishmj.plants.mujoco import MujocoPlant
 
+    check_mujoco_arguments(kw)
     return MujocoPlant(exact=True, **kw)
+
+
+def check_mujoco_arguments(kw: dict) -> None:
+    """The MuJoCo plants' arguments and model knobs (fishmj.mjcf.Knobs) checked by type."""
+    from fishmj.mjcf import Knobs
+    from fishmj.plants.mujoco import MujocoPlant
+
+    check_arguments(MujocoPlant, kw)
+    check_arguments(Knobs, kw)
+    if kw.get("seed") is not None:
+        check_seed("seed", kw["seed"])
 
 
 MUJOCO_PLANTS = ("mujoco", "mujoco-exact")  # plants that are an MjModel/MjData of their own

@@ -41,6 +41,7 @@ from fishmj.state import XY
 from fishmj.suite.physics import FishPhysics
 from fishmj.validation import (  # noqa: F401 (check_pose: re-exported for the tasks)
     check_action,
+    check_arguments,
     check_points,
     check_pose,
     check_positive,
@@ -377,6 +378,7 @@ def task_factory(
         bound = signature.bind(*args, **kwargs)
         bound.apply_defaults()
         env_args = {k: bound.arguments.pop(k) for k in env_names}
+        check_arguments(task_class, bound.arguments)
         task = task_class(random=env_args.pop("random"), **bound.arguments)
         return make_environment(task, **env_args)
 

@@ -164,9 +164,8 @@ class Circle(TargetTask):
         radius = check_positive("radius", radius)
         if int(points) != points or points < 3:
             raise InputError(f"points={points}: expected an integer >= 3")
-        self.tracker = WaypointTracker(
-            circle_points(center, radius, int(points), first=1), switch_distance
-        )
+        ring = check_points("center, radius", circle_points(center, radius, int(points), first=1))
+        self.tracker = WaypointTracker(ring, switch_distance)
         self.start = check_pose("start", start)
         self.start_jitter = tuple(float(j) for j in start_jitter)
         self.d_max = check_positive("d_max", d_max)
