@@ -9,6 +9,17 @@ the result, so the same lines serve
 * a single fish as plain Python floats (the fast path for 1-D numpy input),
 * CasADi ``SX``/``MX``/``DM`` column vectors (for NMPC),
 * torch tensors with leading batch dimensions (batched and differentiable).
+
+A water current. :func:`rk4_step` and :func:`rk4_hold` take ``current``, a constant world-frame
+water velocity c = (c_x, c_y) (a pair of numbers, a numpy array (..., 2) broadcast with the
+batch, CasADi scalars or a torch tensor (..., 2)). The state keeps the ground velocities (u, v)
+in the body frame, as the plants report them; the water sees the relative velocity
+(u_r, v_r) = (u, v) - R(phi)' c, which follows eqs (5)-(7), while the position moves with
+R(phi) (u_r, v_r) + c. In the relative state (x, y, phi, u_r, v_r, r) that is the still-water
+model plus a constant drift c of (x, y), so a step converts the state to relative velocities,
+takes the still-water RK4 step(s), adds c times the elapsed time to (x, y) (what RK4 gives a
+constant term) and converts back at the final heading: exact, the same ODE for every backend,
+and ``current`` None or (0, 0) runs the still-water code itself (bit for bit).
 """
 
 from __future__ import annotations
@@ -241,22 +252,90 @@ def rk4_step(
     params: FishParams = TABLE1,
     dt: float = CONTROL_PERIOD,
     substeps: int = 1,
+    current: Any = None,
 ) -> Any:
-    """Advance ``state`` by ``dt`` with ``substeps`` classical RK4 steps, ``action`` held (ZOH)."""
+    """Advance ``state`` by ``dt`` with ``substeps`` classical RK4 steps, ``action`` held (ZOH),
+    in still water or in the water ``current`` (module docstring)."""
     if substeps < 1:
         raise InputError(f"substeps={substeps}: expected an integer >= 1")
-    return _advance(state, action, params, dt / substeps, substeps)
+    return _advance_in(current, state, action, params, dt / substeps, substeps)
 
 
 def rk4_hold(
-    state: Any, action: Any, periods: int, params: FishParams = TABLE1, dt: float = CONTROL_PERIOD
+    state: Any,
+    action: Any,
+    periods: int,
+    params: FishParams = TABLE1,
+    dt: float = CONTROL_PERIOD,
+    current: Any = None,
 ) -> Any:
     """``periods`` successive :func:`rk4_step` calls (one RK4 step of ``dt`` each) with
     ``action`` held, in one dispatch: the same numbers, for the N_p-step predictor that runs
     every control period (eq 11); ``periods = 0`` returns ``state``."""
     if periods < 0:
         raise InputError(f"periods={periods}: expected an integer >= 0")
-    return state if periods == 0 else _advance(state, action, params, dt, periods)
+    return state if periods == 0 else _advance_in(current, state, action, params, dt, periods)
+
+
+def _still(current: Any) -> bool:
+    """Whether ``current`` is no current: None, or numbers that are all zero (a symbol is not)."""
+    if current is None:
+        return True
+    casadi = sys.modules.get("casadi")
+    if casadi is not None and isinstance(current, (casadi.SX, casadi.MX)):
+        return False
+    if casadi is not None and isinstance(current, (list, tuple)):
+        if any(isinstance(c, (casadi.SX, casadi.MX)) for c in current):
+            return False
+    torch = sys.modules.get("torch")
+    if torch is not None and isinstance(current, torch.Tensor):
+        return not bool(current.detach().any())
+    return not np.any(np.asarray(current, dtype=float))
+
+
+def _current_pair(current: Any) -> tuple[Any, Any]:
+    """(c_x, c_y) of ``current``: its two elements (plain floats for a numpy pair), or its two
+    entries along the last axis (numpy and torch batches, broadcast with the state)."""
+    casadi = sys.modules.get("casadi")
+    symbolic = casadi is not None and isinstance(current, (casadi.SX, casadi.MX, casadi.DM))
+    if isinstance(current, (list, tuple)) or symbolic:
+        return current[0], current[1]
+    if isinstance(current, np.ndarray) and current.shape == (2,):
+        return tuple(current.tolist())
+    return current[..., 0], current[..., 1]
+
+
+def _relative(s: Components, cx: Any, cy: Any, sincos: Callable, sign: float) -> Components:
+    """``s`` with ``sign`` R(phi)' c taken from (u, v): ground to relative velocities (+1) or
+    back (-1)."""
+    co, sn = sincos(s[2])
+    return (
+        s[0],
+        s[1],
+        s[2],
+        s[3] - sign * (cx * co + cy * sn),
+        s[4] - sign * (cy * co - cx * sn),
+        s[5],
+    )
+
+
+def _advance_in(
+    current: Any, state: Any, action: Any, params: FishParams, h: float, substeps: int
+) -> Any:
+    """:func:`_advance` in the water ``current``: the still-water steps of the relative state,
+    (x, y) drifted by c, back to ground velocities (module docstring)."""
+    if _still(current):
+        return _advance(state, action, params, h, substeps)
+    be, state, action = _backend(state, action)
+    cx, cy = _current_pair(current)
+    relative = _relative(be.unpack(state), cx, cy, be.sincos, 1.0)
+    if be is _NUMPY:  # batches: the stacked (or small-batch) path of _advance
+        s = be.unpack(_advance(be.pack(relative), action, params, h, substeps))
+    else:
+        s = _rk4(relative, be.unpack(action), params, h, substeps, be.sincos)
+    elapsed = h * substeps
+    drifted = (s[0] + elapsed * cx, s[1] + elapsed * cy, *s[2:])
+    return be.pack(_relative(drifted, cx, cy, be.sincos, -1.0))
 
 
 def _advance(state: Any, action: Any, params: FishParams, h: float, substeps: int) -> Any:

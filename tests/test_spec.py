@@ -66,8 +66,9 @@ def test_canonical_text_round_trips(text, canonical):
     [
         ("mpc", "NAME one of los, nmpc, pddpg, selector"),
         ("", "NAME one of"),
-        ("pddpg+speed=1", "pddpg has no option 'speed' (its options: np, predict, lead)"),
-        ("nmpc+lead=0", "nmpc has no option 'lead' (it takes none)"),
+        ("pddpg+speed=1", "pddpg has no option 'speed' (its options: np, predict, lead, adapt)"),
+        ("nmpc+lead=0", "nmpc has no option 'lead' (its options: adapt)"),
+        ("los+adapt", "los has no option 'adapt' (it takes none)"),
         ("los+predict", "los has no option 'predict'"),
         ("los:x.npz", "los takes no policy file"),
         ("pddpg:", "no policy file after ':'"),

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fishmj.actuators import Role, action_bounds
+from fishmj.controllers.adapt import CurrentEstimator
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.params import TABLE1, FishParams
@@ -29,7 +30,9 @@ class Controller(ABC):
 
     ``act`` validates inputs, times the step, clips to the role's bounds and records a
     :class:`StepStats`; subclasses implement ``_act`` (and may fill ``_last_iterations`` /
-    ``_last_status``).
+    ``_last_status``). A model-based controller with ``+adapt`` sets ``estimator``
+    (:mod:`fishmj.controllers.adapt`): every accepted state and recorded action feed it, and
+    :meth:`water_current` is its estimate for the controller's model.
     """
 
     name: str = "controller"
@@ -45,19 +48,29 @@ class Controller(ABC):
         self._last_iterations = 0
         self._last_status = "ok"
         self.leader: np.ndarray | None = None  # the leader's state of the current act()
+        self.estimator: CurrentEstimator | None = None  # +adapt
 
     def reset(self) -> None:
         """Forget the previous episode (warm starts, filters, statistics)."""
         self.stats = []
+        if self.estimator is not None:
+            self.estimator.reset()
+
+    def water_current(self) -> np.ndarray | None:
+        """The estimated water current (2,) for the model (None: no ``+adapt``, still water)."""
+        return None if self.estimator is None else self.estimator.current
 
     def memory(self) -> np.ndarray:
         """What the controller carries from one step to the next that changes its actions, as
-        a flat float array (empty: nothing), for checkpoints of runs it acts in."""
-        return np.zeros(0)
+        a flat float array (empty: nothing), for checkpoints of runs it acts in; here the
+        estimator's, if any."""
+        return np.zeros(0) if self.estimator is None else self.estimator.memory()
 
     def restore(self, memory: np.ndarray) -> None:
         """Take back a :meth:`memory` (after :meth:`reset`)."""
-        if np.size(memory):
+        if self.estimator is not None:
+            self.estimator.restore(memory)
+        elif np.size(memory):
             raise InputError(f"{self.name}: carries no memory, got {np.size(memory)} numbers")
 
     def act(
@@ -105,6 +118,8 @@ class Controller(ABC):
                 )
         self.leader = leader
         self._last_iterations, self._last_status = 0, "ok"
+        if self.estimator is not None:
+            self.estimator.observe(state)
         return state, target
 
     def _record(self, action: np.ndarray, elapsed: float) -> np.ndarray:
@@ -114,7 +129,10 @@ class Controller(ABC):
         if not np.all(np.isfinite(action)):
             action, self._last_status = np.array([self.low[0], 0.0]), "nonfinite-action"
         self.stats.append(StepStats(elapsed, self._last_iterations, self._last_status))
-        return np.clip(action, self.low, self.high)
+        action = np.clip(action, self.low, self.high)
+        if self.estimator is not None:
+            self.estimator.applied(action)
+        return action
 
     @abstractmethod
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray: ...

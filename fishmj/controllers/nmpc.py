@@ -23,6 +23,10 @@ At a fixed target the fish, which cannot swim backwards or sideways, spirals in 
 turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
 vehicle to a point); the fix-point test bounds that distance.
 
+Adaptation (``adapt=True``, the spec's ``nmpc+adapt``): the OCP's model steps in the water
+current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion, a parameter
+of the NLP updated every control period (:mod:`fishmj.controllers.nmpc_problem`).
+
 A failed solve never escapes the control loop: after the rescue solver (below) fails too, the
 controller applies the shifted previous solution (or, with none left, zero thrust and zero
 moment), logs it and records ``status = "fallback:<solver status>"``; a rescued step records
@@ -36,6 +40,7 @@ import logging
 import casadi as ca
 import numpy as np
 
+from fishmj.controllers.adapt import CurrentEstimator
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.nmpc_problem import OCPConfig
 from fishmj.controllers.nmpc_solvers import make_solver
@@ -72,7 +77,8 @@ class NMPCController(Controller):
     cold start with the target behind the fish, and IPOPT's solution then warm-starts it.
 
     Controllers built with equal settings share one compiled solver and keep their own warm
-    starts, so a school of followers is a list of these.
+    starts, so a school of followers is a list of these. ``adapt`` puts the estimated water
+    current into the OCP (module docstring).
     """
 
     name = "nmpc"
@@ -94,8 +100,10 @@ class NMPCController(Controller):
         compile: bool | None = None,
         target_motion: str = "static",
         jump_distance: float = 0.5,
+        adapt: bool = False,
     ):
         super().__init__(role, params, dt)
+        self.estimator = CurrentEstimator(params, self.dt) if adapt else None
         self.config = OCPConfig(
             params,
             self.dt,
@@ -106,6 +114,7 @@ class NMPCController(Controller):
             tuple(self.low.tolist()),
             tuple(self.high.tolist()),
             int(substeps),
+            current=bool(adapt),
         )
         if target_motion not in ("static", "constant-velocity"):
             raise InputError(
@@ -143,8 +152,10 @@ class NMPCController(Controller):
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         w0 = self._initial_guess(state)
+        water = self.water_current()
         p = np.concatenate(
             [state, target, self._target_velocity(target), [heading_reference(state, target)]]
+            + ([] if water is None else [water])
         )
         sol, why, self._last_iterations = self._solve(self._solver, w0, p)
         if sol is None and self.rescue is not None:

@@ -39,7 +39,7 @@ from scipy.linalg.lapack import dpotrf, dpotrs
 from scipy.optimize import lsq_linear
 
 from fishmj.controllers.codegen import Buffered, compiler, maybe_compiled
-from fishmj.controllers.nmpc_problem import N_PARAMS, OCPConfig, objective
+from fishmj.controllers.nmpc_problem import OCPConfig, objective
 from fishmj.dynamics import ACTION_DIM, STATE_DIM, rk4_step
 
 _ARMIJO = 1e-4
@@ -58,12 +58,14 @@ def condensed_functions(cfg: OCPConfig) -> tuple[ca.Function, ca.Function, ca.Fu
     its gradient and Hessian), ``gradient(u, p) -> (f, g)`` and ``rollout(u, p) -> X``, the
     predicted states (6, T + 1)."""
     x, a = ca.SX.sym("x", STATE_DIM), ca.SX.sym("a", ACTION_DIM)
-    step = ca.Function("rk4", [x, a], [rk4_step(x, a, cfg.params, cfg.dt, cfg.substeps)])
-    u, p = ca.MX.sym("u", ACTION_DIM * cfg.horizon), ca.MX.sym("p", N_PARAMS)
+    c = [ca.SX.sym("c", 2)] if cfg.current else []  # the water current, +adapt
+    step = ca.Function("rk4", [x, a, *c], [rk4_step(x, a, cfg.params, cfg.dt, cfg.substeps, *c)])
+    u, p = ca.MX.sym("u", ACTION_DIM * cfg.horizon), ca.MX.sym("p", cfg.n_p)
+    water = [cfg.water(p)] if cfg.current else []
     acts = ca.vertsplit(u, ACTION_DIM)
     states = [p[:STATE_DIM]]
     for ak in acts:
-        states.append(step(states[-1], ak))
+        states.append(step(states[-1], ak, *water))
     f = objective(cfg, states, acts, p)
     H, g = ca.hessian(f, u)
     # expanded to SX: straight-line code, faster compiled (the Hessian: 45 -> 25 us, 17 with

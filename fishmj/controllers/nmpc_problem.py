@@ -15,7 +15,10 @@ becomes the sum over the grid of eq (15), plus the terminal penalty eq (16):
 Decision vector ``w = (s_0, a_0, s_1, a_1, ..., s_T)`` (stage-interleaved, which keeps the KKT
 matrix banded for the sparse QP solver); parameters
 ``p = (s_measured (6), target (2), target velocity (2), phi_d)``: the position reference of stage
-k is ``target + k dt velocity`` (a velocity of zero is the paper's setpoint stabilisation).
+k is ``target + k dt velocity`` (a velocity of zero is the paper's setpoint stabilisation). With
+``current`` (``nmpc+adapt``) ``p`` ends with the estimated water current (c_x, c_y), which the
+RK4 model steps in (:mod:`fishmj.dynamics`): a different NLP, so different generated C and its
+own compiled library (:mod:`fishmj.controllers.codegen` keys them by their source).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from fishmj.errors import InputError
 from fishmj.params import FishParams
 
 N_PARAMS = STATE_DIM + 5  # measured state, target (x, y), its velocity, heading reference
+PHI_D = N_PARAMS - 1  # the heading reference's index in p
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,7 @@ class OCPConfig:
     low: tuple[float, float]
     high: tuple[float, float]
     substeps: int = 1
+    current: bool = False  # p ends with the water current (c_x, c_y) the model steps in
 
     def __post_init__(self) -> None:
         if int(self.horizon) != self.horizon or self.horizon < 1:
@@ -53,6 +58,15 @@ class OCPConfig:
             w = getattr(self, name)
             if not all(np.isfinite(w)) or min(w) < 0:
                 raise InputError(f"{name}={list(w)}: expected finite weights >= 0")
+
+    @property
+    def n_p(self) -> int:
+        """The length of the parameter vector ``p``."""
+        return N_PARAMS + (2 if self.current else 0)
+
+    def water(self, p: ca.SX | ca.MX) -> ca.SX | ca.MX | None:
+        """The current the model steps in: the end of ``p``, or None (still water)."""
+        return p[N_PARAMS : N_PARAMS + 2] if self.current else None
 
     @property
     def n_w(self) -> int:
@@ -76,7 +90,8 @@ class OCPConfig:
 
 def objective(cfg: OCPConfig, s: list, a: list, p: ca.SX | ca.MX) -> ca.SX | ca.MX:
     """J of eqs (15)-(16) for states ``s`` (T + 1) and actions ``a`` (T) at parameters ``p``."""
-    target, velocity, phi_d = p[STATE_DIM : STATE_DIM + 2], p[STATE_DIM + 2 : STATE_DIM + 4], p[-1]
+    target, velocity = p[STATE_DIM : STATE_DIM + 2], p[STATE_DIM + 2 : STATE_DIM + 4]
+    phi_d = p[PHI_D]
     Q, R, K = (ca.diag(ca.DM(v)) for v in (cfg.Q, cfg.R, cfg.K))
 
     def err(k: int) -> ca.SX | ca.MX:
@@ -91,11 +106,12 @@ def objective(cfg: OCPConfig, s: list, a: list, p: ca.SX | ca.MX) -> ca.SX | ca.
 def build_nlp(cfg: OCPConfig) -> dict[str, ca.SX]:
     """The multiple-shooting NLP ``{x, p, f, g}``; ``g == 0`` holds the shooting gaps."""
     w = ca.SX.sym("w", cfg.n_w)
-    p = ca.SX.sym("p", N_PARAMS)
+    p = ca.SX.sym("p", cfg.n_p)
     xi, ui = cfg.layout()
     s = [w[idx.tolist()] for idx in xi]
     a = [w[idx.tolist()] for idx in ui]
     gaps = [s[0] - p[:STATE_DIM]]
     for k in range(cfg.horizon):
-        gaps.append(s[k + 1] - rk4_step(s[k], a[k], cfg.params, cfg.dt, cfg.substeps))
+        step = rk4_step(s[k], a[k], cfg.params, cfg.dt, cfg.substeps, cfg.water(p))
+        gaps.append(s[k + 1] - step)
     return {"x": w, "p": p, "f": objective(cfg, s, a, p), "g": ca.vertcat(*gaps)}

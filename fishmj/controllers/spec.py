@@ -8,6 +8,7 @@ controller's row of :data:`OPTIONS` and sets one constructor argument. Examples:
     pddpg:runs/x/policy_s0_np5.npz  that policy file
     pddpg+lead=0                   distance lead 0 control periods
     pddpg+np=3+predict=off         {role}_np3.npz of the policy folder, no test-time prediction
+    nmpc+adapt, pddpg+adapt        the model steps in the online estimate of the water current
     nmpc, los, selector
 
 Values: a flag's bare ``+NAME`` is on, ``=on``/``=off`` (true/false, yes/no) say it; numbers are
@@ -15,9 +16,8 @@ finite and >= 0. A name, option or value the grammar does not know, an option th
 lacks or one given twice is an InputError naming the spec (exit 2 in the CLI). A path holding
 ``+`` cannot be named here (pass it as ``policy=`` to ``make_controller``).
 
-A new option is one :class:`Option` in the controllers' rows: e.g. issue 30's ``+adapt`` for
-``nmpc`` and ``pddpg`` is ``"adapt": Option(bool, "adapt", ...)`` in both, once their
-constructors take ``adapt``.
+A new option is one :class:`Option` in the controllers' rows, setting a constructor argument
+(``+adapt`` of ``nmpc`` and ``pddpg``: ``adapt``, :mod:`fishmj.controllers.adapt`).
 """
 
 from __future__ import annotations
@@ -75,6 +75,7 @@ def np_policy(n: int, role: Role, policy_dir: Path | None) -> Path:
     return own if own.is_file() else folder / f"leader_np{n}.npz"
 
 
+_ADAPT = "the model steps in the water current estimated online, off by default"
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
     "pddpg": {
@@ -85,7 +86,9 @@ OPTIONS: dict[str, dict[str, Option]] = {
             bool, "predict_at_test", "Sec. 3.1.4's test-time prediction, on by default"
         ),
         "lead": Option(float, "distance_lead", "the distance lead in control periods"),
+        "adapt": Option(bool, "adapt", _ADAPT),
     },
+    "nmpc": {"adapt": Option(bool, "adapt", _ADAPT)},
 }
 
 

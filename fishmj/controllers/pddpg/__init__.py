@@ -23,6 +23,10 @@ fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circ
 instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
 fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
 
+``adapt`` (the spec's ``pddpg+adapt``): the test-time prediction steps the analytic model in
+the water current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion
+(still water until the estimate moves off zero; each fish its own estimate).
+
 ``distance_lead`` (control periods; default N_p for a policy that sees the target's velocity,
 i.e. one trained on moving targets, 0 for eq (9)'s ``paper`` pair): once the fish is more than
 0.3 m from its target (ramping to full at 0.5 m, ``observation.LEAD_RAMP_M``), the actor's d~
@@ -43,6 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fishmj.controllers.adapt import CurrentEstimator
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.pddpg.observation import (
     PREDICT_TARGETS,
@@ -101,9 +106,11 @@ class PDDPGController(Controller):
         d_max: float | None = None,
         predict_target: str = "hold",
         distance_lead: float | None = None,
+        adapt: bool = False,
         **kw,
     ):
         super().__init__(role=role, **kw)
+        self.estimator = CurrentEstimator(self.params, self.dt) if adapt else None
         if predict_target not in PREDICT_TARGETS:
             raise InputError(
                 f"predict_target={predict_target!r}: expected one of {', '.join(PREDICT_TARGETS)}"
@@ -133,19 +140,22 @@ class PDDPGController(Controller):
 
     def memory(self) -> np.ndarray:
         """(d_max, last tau_u, tau_r, target x, y, the velocity estimator's previous target
-        x, y); NaN for a target not seen yet."""
+        x, y); NaN for a target not seen yet; then the current estimator's, with ``adapt``."""
         nan2 = (np.nan, np.nan)
         target = nan2 if self._target is None else self._target
         prev = nan2 if self._velocity.previous is None else self._velocity.previous
-        return np.array([self._d_max, *self._last_torques, *target, *prev], dtype=float)
+        own = np.array([self._d_max, *self._last_torques, *target, *prev], dtype=float)
+        return np.concatenate([own, super().memory()])
 
     def restore(self, memory: np.ndarray) -> None:
         m = np.asarray(memory, dtype=float)
-        if m.shape != (7,):
-            raise InputError(f"pddpg memory: expected 7 numbers, got shape {m.shape}")
+        n = 7 + super().memory().size
+        if m.shape != (n,):
+            raise InputError(f"pddpg memory: expected {n} numbers, got shape {m.shape}")
         self._d_max, self._last_torques = float(m[0]), m[1:3].copy()
         self._target = None if np.isnan(m[3]) else m[3:5].copy()
         self._velocity.previous = None if np.isnan(m[5]) else m[5:7].copy()
+        super().restore(m[7:])
 
     def network_action(self, obs: np.ndarray) -> np.ndarray:
         """The actor's tanh output in [-1, 1]^2 for normalised observations (..., obs_dim).
@@ -216,7 +226,8 @@ def _act_rows(ctrls: list[PDDPGController], states: np.ndarray, targets: np.ndar
     seen, seen_target = states.copy(), targets.copy()
     turning = np.abs(states[:, 5]) > c.yaw_threshold if c.predict_at_test and c.n_p > 0 else []
     for i in np.flatnonzero(turning):  # one fish at a time: the one-fish RK4 path's numbers
-        seen[i] = predict(states[i], ctrls[i]._last_torques, c.n_p, c.params, c.dt)
+        k = ctrls[i]  # its own current estimate (+adapt; None: still water)
+        seen[i] = predict(states[i], k._last_torques, c.n_p, c.params, c.dt, k.water_current())
         seen_target[i] = predicted_target(targets[i], velocity[i], c.n_p, c.predict_target, c.dt)
     obs = observe_as(c.observation, seen, seen_target, d_max, velocity)
     if c.distance_lead:

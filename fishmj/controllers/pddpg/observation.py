@@ -135,6 +135,8 @@ def predict(
     n_steps: int,
     params: FishParams = TABLE1,
     dt: float = CONTROL_PERIOD,
+    current: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Analytic-model state after ``n_steps`` control periods with ``torques`` held (eq 11)."""
-    return rk4_hold(state, torques, n_steps, params, dt)
+    """Analytic-model state after ``n_steps`` control periods with ``torques`` held (eq 11), in
+    still water or the water ``current`` (2,) (``+adapt``'s estimate)."""
+    return rk4_hold(state, torques, n_steps, params, dt, current)

@@ -1,0 +1,132 @@
+"""``+adapt``: the model in a water current (every backend, still water bit for bit), the online
+current estimator, and ``nmpc+adapt`` / ``pddpg+adapt`` through the spec grammar and the CLI."""
+
+import json
+
+import casadi as ca
+import numpy as np
+import pytest
+import torch
+from scipy.integrate import solve_ivp
+
+from fishmj.cli import main
+from fishmj.controllers import controller_from_spec, parse_spec
+from fishmj.controllers.adapt import CurrentEstimator
+from fishmj.controllers.nmpc import NMPCController
+from fishmj.dynamics import rk4_hold, rk4_step
+from fishmj.errors import InputError
+from fishmj.params import TABLE1 as P
+
+STATE = np.array([0.1, -0.2, 0.7, 0.3, 0.05, 0.4])
+ACTION = np.array([5.0, 1.0])
+CURRENT = (0.2, -0.1)
+
+
+def ground_ode(current):
+    """The fish in a current written the other way round: ground velocities throughout, the
+    water's terms added to eqs (5)-(7) (an independent reference of the module's formulation)."""
+    cx, cy = current
+
+    def f(_t, z):
+        _, _, phi, u, v, r = z
+        co, sn = np.cos(phi), np.sin(phi)
+        cu, cv = cx * co + cy * sn, -cx * sn + cy * co
+        ur, vr = u - cu, v - cv
+        du = (ACTION[0] + P.m22 * vr * r - P.d11 * ur) / P.m11
+        dv = (-P.m11 * ur * r - P.d22 * vr) / P.m22
+        dr = (ACTION[1] + (P.m11 - P.m22) * ur * vr - P.d33 * r) / P.m33
+        return [u * co - v * sn, u * sn + v * co, r, du + r * cv, dv - r * cu, dr]
+
+    return f
+
+
+def test_still_water_is_the_old_model_bit_for_bit():
+    batch = np.random.default_rng(0).normal(size=(20, 6))
+    for state in (STATE, batch[:3], batch):
+        for still in ((0, 0), np.zeros(2), (0.0, 0.0)):
+            assert np.array_equal(
+                rk4_hold(state, ACTION, 5, current=still), rk4_hold(state, ACTION, 5)
+            )
+            assert np.array_equal(rk4_step(state, ACTION, current=still), rk4_step(state, ACTION))
+    t = torch.tensor(batch)
+    assert torch.equal(rk4_hold(t, ACTION, 3, current=torch.zeros(2)), rk4_hold(t, ACTION, 3))
+
+
+def test_a_current_matches_the_ground_velocity_reference_on_every_backend():
+    ref = solve_ivp(ground_ode(CURRENT), (0, 1.0), STATE, rtol=1e-12, atol=1e-12).y[:, -1]
+    got = rk4_hold(STATE, ACTION, 10, current=CURRENT)
+    assert np.abs(got - ref).max() < 2e-6  # RK4's error at dt = 0.1
+    assert np.abs(got - rk4_hold(STATE, ACTION, 10)).max() > 0.1  # the water moved it
+    batch = np.tile(STATE, (12, 1))
+    assert np.allclose(rk4_hold(batch, ACTION, 10, current=np.tile(CURRENT, (12, 1))), got)
+    t = rk4_hold(torch.tensor(batch), torch.tensor(ACTION), 10, current=torch.tensor(CURRENT))
+    assert np.allclose(t.numpy(), got, atol=1e-12)
+    x, c = ca.SX.sym("x", 6), ca.SX.sym("c", 2)
+    held = ca.Function("h", [x, c], [rk4_hold(x, ca.DM(ACTION), 10, current=c)])
+    assert np.allclose(np.asarray(held(STATE, CURRENT)).ravel(), got, atol=1e-12)
+    looped = STATE
+    for _ in range(10):
+        looped = rk4_step(looped, ACTION, current=CURRENT)
+    assert np.allclose(looped, got, atol=1e-12)
+
+
+def run_estimator(current, noise, periods=80, seed=0):
+    rng = np.random.default_rng(seed)
+    est, s = CurrentEstimator(), np.zeros(6)
+    for k in range(periods):
+        est.observe(s + noise * rng.standard_normal(6))
+        a = np.array([4 + 2 * np.sin(0.3 * k), 2 * np.sin(0.5 * k)])
+        est.applied(a)
+        s = rk4_step(s, a, current=current)
+    return est
+
+
+@pytest.mark.parametrize("current", [(0.2, 0.0), (0.0, -0.2), (-0.15, 0.1)])
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_the_estimator_recovers_a_known_current(current, noise):
+    tolerance = 0.025 if noise else 0.01  # m/s; the prior pulls it 1-3 % towards zero
+    assert np.abs(run_estimator(current, noise).current - current).max() < tolerance
+
+
+def test_the_estimator_stays_at_zero_in_still_water_and_round_trips_its_memory():
+    est = run_estimator((0.0, 0.0), 0.0)
+    assert np.abs(est.current).max() < 1e-9
+    moved = run_estimator(CURRENT, 0.0, periods=10)
+    back = CurrentEstimator()
+    back.restore(moved.memory())
+    assert np.array_equal(back.current, moved.current)
+    assert np.array_equal(back.memory(), moved.memory(), equal_nan=True)
+    with pytest.raises(InputError, match="adapt memory"):
+        back.restore(np.zeros(3))
+
+
+def test_nmpc_adapt_plans_in_the_estimated_current():
+    ctrl = NMPCController(adapt=True, compile=False, rescue=None)
+    ctrl.estimator.current = np.array([0.1, -0.2])
+    ctrl.act(STATE, np.array([2.0, 1.0]))
+    X, U = ctrl.predicted()
+    assert np.abs(X[1] - rk4_step(X[0], U[0], current=ctrl.estimator.current)).max() < 1e-9
+    assert np.abs(X[1] - rk4_step(X[0], U[0])).max() > 1e-3
+    assert ctrl.config.n_p == NMPCController().config.n_p + 2
+
+
+def test_adapt_is_an_option_of_nmpc_and_pddpg_only():
+    assert controller_from_spec("nmpc").estimator is None
+    assert controller_from_spec("pddpg+adapt=off").estimator is None
+    for text in ("nmpc+adapt", "pddpg+adapt"):
+        assert controller_from_spec(text).estimator is not None
+        assert str(parse_spec(text + "=on")) == text
+    with pytest.raises(InputError, match="los has no option 'adapt'"):
+        parse_spec("los+adapt")
+    pddpg = controller_from_spec("pddpg+adapt")
+    assert pddpg.memory().size == 7 + 13
+
+
+@pytest.mark.parametrize("spec", ["nmpc+adapt", "pddpg+adapt"])
+def test_adapt_runs_through_the_cli(spec, capsys, monkeypatch):
+    monkeypatch.setenv("FISHMJ_COMPILE", "0")  # no gcc in a fast test: CasADi's VM
+    argv = ["run", "school/square", "--controller", spec, "--plant", "mujoco"]
+    argv += ["--plant-arg", "current=0.2,0", "--task-arg", "time_limit=3", "--json"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert [f["controller"] for f in out["followers"]] == [spec, spec]
