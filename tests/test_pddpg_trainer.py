@@ -113,11 +113,14 @@ def _autograd_update(agent: DDPG, b: dict[str, torch.Tensor]) -> None:
 
 @pytest.mark.parametrize("bf16", [False, True])
 def test_update_equals_autograd_update(bf16):
-    """The explicit chain rule, bf16 weight copies and the int16 ReLU give autograd's numbers:
-    after 10 updates of K = 2 slots the weights agree with an autograd + autocast run."""
+    """The explicit chain rule, bf16 weight copies, the int16 ReLU and FusedAdam give autograd's
+    and torch.optim.Adam's numbers: after 10 updates of K = 2 slots the weights agree with an
+    autograd + autocast run."""
     torch.set_num_threads(1)
     cfg = TrainConfig(seeds=[0, 1], lr=1e-3, bf16=bf16)
     ours, ref = (DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds]) for _ in "ab")
+    ref.actor_opt = torch.optim.Adam(ref.actor, lr=cfg.lr, fused=True)  # torch's own Adam
+    ref.critic_opt = torch.optim.Adam(ref.critic, lr=cfg.lr, fused=True)
     g = torch.Generator().manual_seed(7)
     for _ in range(10):
         b = _random_batch(g, 2)
@@ -307,3 +310,29 @@ def test_bf16_on_a_cpu_without_native_bf16_is_warned(capsys, monkeypatch):
     monkeypatch.setattr(torch.backends.cpu, "get_cpu_capability", lambda: "AVX512")
     warn_emulated_bf16(True)
     assert capsys.readouterr().err == ""
+
+
+def test_fused_adam_is_torchs_adam_bit_for_bit():
+    """FusedAdam calls torch's fused kernel itself (no torch._dynamo import): the same
+    parameters as torch.optim.Adam(fused=True) after 5 steps, and each loads the other's
+    state_dict."""
+    from fishmj.pddpg.adam import FusedAdam
+
+    g = torch.Generator().manual_seed(0)
+    shapes = [(2, 4, 8), (2, 1, 8)]
+    ours = [torch.randn(s, generator=g) for s in shapes]
+    theirs = [torch.nn.Parameter(p.clone()) for p in ours]
+    mine, torch_adam = FusedAdam(ours, 1e-3), torch.optim.Adam(theirs, lr=1e-3, fused=True)
+    for _ in range(5):
+        grads = [torch.randn(s, generator=g) for s in shapes]
+        mine.step([x.clone() for x in grads])
+        for p, x in zip(theirs, grads):
+            p.grad = x.clone()
+        torch_adam.step()
+    assert all(torch.equal(p, q) for p, q in zip(ours, theirs))
+    again = FusedAdam([p.clone() for p in ours], 1e-3)
+    again.load_state_dict(torch_adam.state_dict())
+    assert all(torch.equal(a, b) for a, b in zip(again.exp_avg_sqs, mine.exp_avg_sqs))
+    torch.optim.Adam([torch.nn.Parameter(p.clone()) for p in ours]).load_state_dict(
+        mine.state_dict()
+    )

@@ -14,6 +14,7 @@ from __future__ import annotations
 import torch
 
 from fishmj.pddpg import networks as nets
+from fishmj.pddpg.adam import FusedAdam
 from fishmj.pddpg.config import TrainConfig
 
 Params = nets.Params
@@ -28,8 +29,8 @@ class DDPG:
         self.critic = nets.init_mlp(nets.critic_sizes(cfg.hidden, cfg.obs_dim), generators)
         self.actor_target = [p.detach().clone() for p in self.actor]
         self.critic_target = [p.detach().clone() for p in self.critic]
-        self.actor_opt = torch.optim.Adam(self.actor, lr=cfg.lr, fused=True)
-        self.critic_opt = torch.optim.Adam(self.critic, lr=cfg.lr, fused=True)
+        self.actor_opt = FusedAdam(self.actor, cfg.lr)
+        self.critic_opt = FusedAdam(self.critic, cfg.lr)
         dtype = torch.bfloat16 if cfg.bf16 else torch.float32
         self._low = {
             name: [p.detach().to(dtype) for p in getattr(self, name)]
@@ -88,11 +89,9 @@ class DDPG:
         return -q.float().mean(dim=(1, 2))
 
     @staticmethod
-    def _step(params: Params, grads: Params, opt: torch.optim.Optimizer) -> None:
+    def _step(params: Params, grads: Params, opt: FusedAdam) -> None:
         """One Adam step of the fp32 master ``params`` on ``grads`` (any float dtype)."""
-        for p, g in zip(params, grads):
-            p.grad = g.to(p.dtype)
-        opt.step()
+        opt.step([g.to(p.dtype) for p, g in zip(params, grads)])
 
     def slot_actor(self, k: int) -> list[torch.Tensor]:
         """Slot k's actor weights, unstacked: [W (in, out), b (out,), ...]."""
