@@ -22,7 +22,9 @@ LAYERS: dict[str, tuple[str, ...]] = {
         "fishmj.energy",
         "fishmj.errors",
         "fishmj.features",
+        "fishmj.files",
         "fishmj.geometry",
+        "fishmj.jsonio",
         "fishmj.metrics",
         "fishmj.paper",
         "fishmj.params",
@@ -48,16 +50,18 @@ def _module_name(path: Path) -> str:
 MODULES = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
 
 
-def layer(module: str) -> str:
-    best = max(
-        (
-            p
-            for prefixes in LAYERS.values()
-            for p in prefixes
-            if module == p or module.startswith(p + ".")
-        ),
-        key=len,
-    )
+def layer(module: str) -> str | None:
+    """The layer of ``module``: its longest listed prefix ("fishmj" alone names only the
+    package's __init__); None for a module no layer lists."""
+    matches = [
+        p
+        for prefixes in LAYERS.values()
+        for p in prefixes
+        if module == p or (p != "fishmj" and module.startswith(p + "."))
+    ]
+    if not matches:
+        return None
+    best = max(matches, key=len)
     return next(name for name, prefixes in LAYERS.items() if best in prefixes)
 
 
@@ -81,7 +85,7 @@ GRAPH = {m: imports(m) for m in MODULES}
 
 
 def test_every_module_has_a_layer():
-    assert all(layer(m) in ORDER for m in MODULES)
+    assert [m for m in MODULES if layer(m) is None] == []
 
 
 def test_no_import_from_a_lower_layer_of_a_higher_one():
