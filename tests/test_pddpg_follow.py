@@ -22,6 +22,7 @@ TINY = dict(
     FOLLOW,
     task_kwargs={"time_limit": 4.0},
     episodes=3,
+    hidden=(64, 48),
     learning_starts=30,
     batch_size=32,
     lr=1e-3,

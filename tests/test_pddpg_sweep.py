@@ -26,6 +26,8 @@ def test_sweep_tiny_grid_writes_curves(tmp_path, capsys):
         str(out),
         "--json",
         "--",
+        "--hidden",
+        "64,48",
         "--task-arg",
         "time_limit=3",
         "--learning-starts",

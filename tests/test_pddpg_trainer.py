@@ -24,6 +24,7 @@ from fishmj.pddpg.trainer import Trainer
 
 TINY = dict(
     episodes=3,
+    hidden=(64, 48),  # the paper's 400 x 300 cost ~10x more per update, and resumes are the same
     task_kwargs={"time_limit": 4.0},
     learning_starts=30,
     batch_size=32,
@@ -180,6 +181,8 @@ def _train_cmd(out: Path, *extra: str) -> list[str]:
         "train",
         "--episodes",
         "6",
+        "--hidden",
+        "64,48",
         "--task-arg",
         "time_limit=4",
         "--learning-starts",
