@@ -7,6 +7,10 @@ from __future__ import annotations
 
 import ast
 import json
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -263,3 +267,46 @@ RUN = ["run", "--plant", "analytic", "--task-arg", "time_limit=1"]
 )
 def test_untyped_task_and_plant_arguments_name_their_key(capsys, task, options, needle):
     _refused(capsys, [RUN[0], task, *RUN[1:], *options], needle)
+
+
+# ---- clean shutdown ----------------------------------------------------------------------
+def _children(pid: int) -> list[int]:
+    """Processes whose parent is ``pid`` (from /proc)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_sigterm_stops_every_worker_and_the_rerun_finishes(tmp_path):
+    """SIGTERM to a parallel study: its workers end with it, one stderr line says how to go
+    on, every record it kept parses, and the same command then finishes the grid."""
+    out = tmp_path / "eval"
+    argv = [str(Path(sys.executable).parent / "fishmj"), "eval", "--tasks", "fish/cruise"]
+    argv += ["--controllers", "los", "--seeds", "8", "--jobs", "2", "--out", str(out)]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    log = out / "cells.jsonl"
+    deadline = time.monotonic() + 30
+    while proc.poll() is None and time.monotonic() < deadline:
+        if log.is_file() and log.read_text().count("\n") >= 1 and _children(proc.pid):
+            break
+        time.sleep(0.05)
+    workers = _children(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    err = proc.communicate(timeout=20)[1].strip().splitlines()
+    if proc.returncode == 0:
+        pytest.skip("the grid finished before the signal")
+    assert proc.returncode == 130 and "interrupted" in err[-1] and "Traceback" not in "".join(err)
+    gone = time.monotonic() + 3  # the workers and multiprocessing's resource tracker
+    while [w for w in workers if Path(f"/proc/{w}").exists()] and time.monotonic() < gone:
+        time.sleep(0.05)
+    assert len(workers) >= 2 and not [w for w in workers if Path(f"/proc/{w}").exists()]
+    assert all(json.loads(line) for line in log.read_text().splitlines())
+    assert main([*argv[1:-4], "--jobs", "1", "--out", str(out)]) == 0  # the rest, in-process
+    assert len(log.read_text().splitlines()) == 8

@@ -5,7 +5,7 @@ module, ``_`` written ``-`` (``follower_table.py`` is ``fishmj follower-table``)
 parser with ``func`` set (see ``common.add_command``). Only the module of the command being run
 is imported (``fishmj --help`` imports them all), so a command pays for the libraries it uses
 and no others. User errors (``InputError``, and argparse's own) exit with
-status 2 and one stderr line.
+status 2 and one stderr line; Ctrl-C and SIGTERM with 130 and one line (no traceback).
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import signal
 import sys
 
 from fishmj.errors import InputError
@@ -56,8 +57,23 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help (0) or an argparse error (2, its line already printed)
         return int(exc.code or 0)
+    previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         return int(args.func(args) or 0)
     except InputError as exc:
         print(f"fishmj {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            f"fishmj {args.command}: interrupted; what finished is kept (the same command "
+            "continues a study, --resume a training run)",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum: int, frame) -> None:
+    """SIGTERM as Ctrl-C: ``finally`` blocks stop workers and close files on the way out."""
+    raise KeyboardInterrupt

@@ -15,6 +15,7 @@ import hashlib
 import json
 import multiprocessing
 import os
+import signal
 import sys
 import time
 import traceback
@@ -78,21 +79,38 @@ def _local(fn: CellFn, cells: list[dict], jobs: int) -> Iterator[dict]:
             yield run_cell_safely(fn, cell)
         return
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        pending = iter(cells)
-        running = set()
-        try:
-            while True:
-                while len(running) < 2 * jobs and (cell := next(pending, None)) is not None:
-                    running.add(pool.submit(run_cell_safely, fn, cell))
-                if not running:
-                    return
-                done, running = wait(running, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    yield fut.result()
-        finally:
-            for fut in running:
-                fut.cancel()
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_leave_interrupts)
+    pending = iter(cells)
+    running = set()
+    try:
+        while True:
+            while len(running) < 2 * jobs and (cell := next(pending, None)) is not None:
+                running.add(pool.submit(run_cell_safely, fn, cell))
+            if not running:
+                break
+            done, running = wait(running, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield fut.result()
+    except BaseException:  # Ctrl-C, SIGTERM (as KeyboardInterrupt), an error: stop the workers
+        _stop(pool)
+        raise
+    pool.shutdown()
+
+
+def _leave_interrupts() -> None:
+    """A worker leaves Ctrl-C to the study, which stops it (no traceback per worker)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel the queued cells and end the running ones now: no worker outlives the study.
+    (Python 3.11 has no public call for this; 3.14's is ``terminate_workers``.)"""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        p.terminate()
+    for p in processes:
+        p.join(timeout=5)
 
 
 def _ray(fn: CellFn, cells: list[dict], jobs: int) -> Iterator[dict]:
