@@ -58,6 +58,7 @@ FOLLOWER_RGBA = (
 # tail should only shake the hull (force ripple), so one of its geoms joins the ellipsoid model
 # with a vanishing interaction coefficient: the body then feels no fluid at all.
 _NO_FLUID = 1e-12
+_ONE_SIDED = 1e6  # N m: the open end of the asymmetric yaw damper's force range
 MARKER_RGBA = ((0.1, 0.85, 0.2, 0.9), (0.95, 0.2, 0.2, 0.9), (0.95, 0.9, 0.1, 0.9))
 
 
@@ -111,9 +112,15 @@ class Knobs:
     angular fluidcoef) times this; the twin has none. current: water velocity (vx, vy) in m/s,
     MuJoCo's ``wind``, so every fluid force sees the relative velocity (``mujoco`` only: the
     twin's dampers are actuators that see ground velocity). tau_s: first-order lag of both
-    actuators (s, 0 = none; MuJoCo filterexact dynamics). tail_hz, tail_amp: flapping caudal
-    fin (hinged 0.3 kg tail servoed to tail_amp sin(2 pi tail_hz t) rad; 0 Hz = welded): its
-    reaction and drag give a small force ripple. walls: make the pool walls solid.
+    actuators (s, 0 = none; MuJoCo filterexact dynamics). thrust_gain, moment_gain: the thrust
+    and yaw-moment motors' gear times this (a gain error: commands deliver that much more or
+    less force, their ranges unchanged). yaw_damping_asym: extra linear yaw damping, as a
+    fraction of Table 1's d33 (times damping_scale), on turns to port (r > 0) for a value > 0,
+    to starboard (r < 0) for one < 0: an affine-bias damper whose force range is one-sided, so
+    MuJoCo clips it to zero on the other turn inside its own step (no Python per substep).
+    tail_hz, tail_amp: flapping caudal fin (hinged 0.3 kg tail servoed to tail_amp
+    sin(2 pi tail_hz t) rad; 0 Hz = welded): its reaction and drag give a small force ripple.
+    walls: make the pool walls solid.
     fish_contacts: the fish collide with each other (False: they pass through one another,
     a solid wall still stops them), to measure what a school's contacts cost or give.
     """
@@ -123,6 +130,9 @@ class Knobs:
     drag_scale: float = 1.0
     current: tuple[float, float] = (0.0, 0.0)
     tau_s: float = 0.0
+    thrust_gain: float = 1.0
+    moment_gain: float = 1.0
+    yaw_damping_asym: float = 0.0
     tail_hz: float = 0.0
     tail_amp: float = 0.35
     walls: bool = False
@@ -137,6 +147,9 @@ class Knobs:
             ("damping_scale", 0.0, True),
             ("drag_scale", 0.0, False),
             ("tau_s", 0.0, False),
+            ("thrust_gain", 0.0, True),
+            ("moment_gain", 0.0, True),
+            ("yaw_damping_asym", -math.inf, False),
             ("tail_hz", 0.0, False),
         ):
             check_number(name, getattr(self, name), lo, strict)
@@ -198,22 +211,33 @@ def _fish_spec(i: int, variant: str, params: FishParams, cal: FluidCalibration, 
         for act in (thrust, moment):
             act.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
             act.dynprm[0] = k.tau_s
+    # the twin's yaw inertia is m33 (m11+m22)/m22, so every yaw moment it feels is scaled too
+    ratio = (params.m11 + params.m22) / params.m22 if variant == "exact" else 1.0
+    thrust.gear[0] = k.thrust_gain
+    moment.gear[5] = ratio * k.moment_gain
     if variant == "exact":
-        ratio = (params.m11 + params.m22) / params.m22
-        moment.gear[5] = ratio
         for axis, d in (
             (0, params.d11),
             (1, params.m11 / params.m22 * params.d22),
             (5, params.d33 * ratio),
         ):
-            damper = spec.add_actuator(
-                name=f"damper{axis}", target="center", trntype=mujoco.mjtTrn.mjTRN_SITE
-            )
-            damper.gear = [1.0 if j == axis else 0.0 for j in range(6)]
-            damper.gaintype, damper.gainprm[0] = mujoco.mjtGain.mjGAIN_FIXED, 0.0
-            damper.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-            damper.biasprm[:3] = [0.0, 0.0, -d]
+            _damper(spec, f"damper{axis}", axis, d)
+    if k.yaw_damping_asym:
+        side = _damper(spec, "yaw_damper_asym", 5, abs(k.yaw_damping_asym) * params.d33 * ratio)
+        side.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        side.forcerange = [-_ONE_SIDED, 0.0] if k.yaw_damping_asym > 0 else [0.0, _ONE_SIDED]
     return spec
+
+
+def _damper(spec: mujoco.MjSpec, name: str, axis: int, d: float):
+    """A linear body-frame damper -d v along the centre site's axis ``axis`` (0-2 force,
+    3-5 moment): an affine-bias actuator that no control drives."""
+    damper = spec.add_actuator(name=name, target="center", trntype=mujoco.mjtTrn.mjTRN_SITE)
+    damper.gear = [1.0 if j == axis else 0.0 for j in range(6)]
+    damper.gaintype, damper.gainprm[0] = mujoco.mjtGain.mjGAIN_FIXED, 0.0
+    damper.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+    damper.biasprm[:3] = [0.0, 0.0, -d]
+    return damper
 
 
 def build_spec(

@@ -80,6 +80,24 @@ def test_delay_lag_noise_and_current():
     assert 0 < np.abs(obs_a - a.state).max() < 0.1
 
 
+@pytest.mark.parametrize("exact", [False, True])
+def test_gain_and_asymmetric_damping_knobs_act_in_their_direction(exact):
+    """A thrust gain > 1 swims faster, a moment gain < 1 turns slower, and the asymmetric yaw
+    damping slows only the turns to its side (the other side bit for bit as without it)."""
+    init = np.array([[4.0, 4.0, 0.0, 0.0, 0.0, 0.0]])
+
+    def last(action, **knobs):
+        return run(MujocoPlant(exact=exact, **knobs), init, np.tile(action, (10, 1, 1)))[-1, 0]
+
+    port, starboard = last([8.0, 3.0]), last([8.0, -3.0])
+    assert last([8.0, 3.0], thrust_gain=1.2)[3] > 1.1 * port[3]
+    assert 0 < last([8.0, 3.0], moment_gain=0.5)[5] < 0.6 * port[5]
+    for side, (slowed, free) in ((1.0, (port, starboard)), (-1.0, (starboard, port))):
+        damped = last([8.0, 3.0 * side], yaw_damping_asym=side)
+        assert 0 < damped[5] / slowed[5] < 0.9
+        np.testing.assert_array_equal(last([8.0, -3.0 * side], yaw_damping_asym=side), free)
+
+
 @pytest.mark.parametrize(
     "kwargs, name",
     [
@@ -88,6 +106,9 @@ def test_delay_lag_noise_and_current():
         ({"drag_scale": -1.0}, "drag_scale"),
         ({"current": (0.1,)}, "current"),
         ({"tau_s": -0.1}, "tau_s"),
+        ({"thrust_gain": 0.0}, "thrust_gain"),
+        ({"moment_gain": -1.0}, "moment_gain"),
+        ({"yaw_damping_asym": float("inf")}, "yaw_damping_asym"),
         ({"tail_hz": "fast"}, "tail_hz"),
         ({"tail_amp": 2.0}, "tail_amp"),
         ({"walls": "yes"}, "walls"),

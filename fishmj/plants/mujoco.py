@@ -41,8 +41,9 @@ class MujocoPlant(Plant):
     0). wake: the neighbours' wake (``"on"``, ``"off"`` (default) or a
     :class:`fishmj.wake.WakeModel`). Other keywords are model knobs
     (:class:`fishmj.mjcf.Knobs`: mass_scale, damping_scale, drag_scale, current, tau_s,
-    tail_hz, tail_amp, walls, fish_contacts). n_markers: mocap target markers in the built
-    model (a task's Physics shows its targets with them; they touch nothing).
+    thrust_gain, moment_gain, yaw_damping_asym, tail_hz, tail_amp, walls, fish_contacts).
+    n_markers: mocap target markers in the built model (a task's Physics shows its targets
+    with them; they touch nothing).
     """
 
     def __init__(
