@@ -79,6 +79,8 @@ class FishGymEnv(gymnasium.Env):
     ):
         if render_mode not in (None, "rgb_array"):
             raise InputError(f"render_mode={render_mode!r}: expected None or 'rgb_array'")
+        if not isinstance(flat, bool):
+            raise InputError(f"flat={flat!r}: expected True or False")
         if reward_form not in REWARD_FORMS:
             raise InputError(
                 f"reward_form={reward_form!r}: expected one of {', '.join(REWARD_FORMS)}"
@@ -87,7 +89,8 @@ class FishGymEnv(gymnasium.Env):
         self._env = suite.load_name(task, task_kwargs=task_kwargs | {"plant": plant})
         if self._env.task.n_controlled != 1:
             raise InputError(f"task {task!r}: the gymnasium view needs a single-agent task")
-        self.render_mode, self.camera, self.flat = render_mode, camera, bool(flat)
+        self.render_mode, self.camera, self.flat = render_mode, camera, flat
+        self._ended = True  # until the first reset
         self._dict_space = spaces.Dict(
             {k: _box(k, s.shape) for k, s in self._env.observation_spec().items()}
         )
@@ -115,6 +118,7 @@ class FishGymEnv(gymnasium.Env):
         if seed is not None:
             self._env.task._random = np.random.RandomState(seed)
         ts = self._env.reset()
+        self._ended = False
         self._distance = self._d_sg()
         return self._observation(ts.observation), {"is_success": False}
 
@@ -122,7 +126,13 @@ class FishGymEnv(gymnasium.Env):
         return float(self._env.task.errors(self._env.physics)[0][0])
 
     def step(self, action):
+        if self._ended:
+            raise InputError(
+                "step: no episode is running (call reset() first, and again after an episode "
+                "terminated or was truncated)"
+            )
         ts = self._env.step(np.asarray(action, dtype=np.float64))
+        self._ended = ts.last()
         terminated = bool(ts.last() and ts.discount == 0.0)
         truncated = bool(ts.last() and not terminated)
         info = {"is_success": bool(self._env.task.success(self._env.physics))}

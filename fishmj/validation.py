@@ -49,6 +49,19 @@ def check_positive(name: str, value: float) -> float:
     return check_number(name, value, 0.0, strict=True)
 
 
+def check_random(random):
+    """A task's ``random``: None, a seed in [0, 2**32 - 1] or a numpy RandomState (dm_control's
+    choices), else InputError naming ``random``."""
+    if random is None or isinstance(random, np.random.RandomState):
+        return random
+    if isinstance(random, int | np.integer) and not isinstance(random, bool):
+        if 0 <= random < 2**32:
+            return int(random)
+    raise InputError(
+        f"random={random!r}: expected a seed in [0, 2**32 - 1], a numpy RandomState or None"
+    )
+
+
 def check_time_limit(value) -> float:
     """An episode's ``time_limit`` in s: > 0, ``inf`` for none (NaN and negatives rejected)."""
     if value == math.inf:
@@ -324,13 +337,13 @@ def check_output_dir(option: str, path: str) -> Path:
 
 
 def read_text(name: str, path: str | Path) -> str:
-    """The UTF-8 text of file ``path``, or InputError naming ``name`` (missing, unreadable or
-    not UTF-8)."""
+    """The UTF-8 text of file ``path`` (a byte-order mark, as spreadsheet programs write, is
+    dropped), or InputError naming ``name`` (missing, unreadable or not UTF-8)."""
     file = Path(path)
     if not file.is_file():
         raise InputError(f"{name} {path}: no such file")
     try:
-        return file.read_text(encoding="utf-8")
+        return file.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
         raise InputError(f"{name} {path}: not UTF-8 text (byte {exc.start})") from None
     except OSError as exc:

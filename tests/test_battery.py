@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
@@ -20,6 +21,7 @@ import fishmj.cli
 from fishmj.cli import main
 from fishmj.cli.common import print_json
 from fishmj.controllers.pddpg.policy import save_policy
+from fishmj.errors import InputError
 from fishmj.files import atomic_write_text
 from fishmj.studies import cells
 from fishmj.suite.layouts import layout_path
@@ -171,8 +173,6 @@ def test_a_cell_key_covers_the_fishmj_version_and_the_layout_file(monkeypatch):
 
 # ----- strict JSON -----------------------------------------------------------------------
 def test_print_json_writes_null_for_nan_and_infinity(capsys):
-    import numpy as np
-
     print_json({"a": float("nan"), "b": [np.float32("inf"), -np.inf], "c": np.arange(2)})
     assert _strict(capsys.readouterr().out) == {"a": None, "b": [None, None], "c": [0, 1]}
 
@@ -262,11 +262,54 @@ RUN = ["run", "--plant", "analytic", "--task-arg", "time_limit=1"]
         ("fish/circle", ["--plant", "mujoco", "--plant-arg", "seed=-1"], "seed"),
         ("fish/circle", ["--plant", "mujoco", "--plant-arg", "mass_scale=abc"], "mass_scale="),
         ("fish/circle", ["--plant", "mujoco", "--plant-arg", "current=1"], "current="),
+        ("fish/circle", ["--plant", "mujoco", "--plant-arg", "tail_phase=abc"], "tail_phase="),
+        ("fish/circle", ["--plant", "mujoco", "--plant-arg", "dt=0.03"], "dt="),
+        ("fish/cruise", ["--plant", "mujoco", "--plant-arg", "mass_scale=1e-9"], "mass_scale="),
     ],
     ids=lambda v: v if isinstance(v, str) and "/" not in v else None,
 )
 def test_untyped_task_and_plant_arguments_name_their_key(capsys, task, options, needle):
     _refused(capsys, [RUN[0], task, *RUN[1:], *options], needle)
+
+
+# ---- the Python API and files -----------------------------------------------------------
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        ({"task_kwargs": {"random": -1}}, "random=-1"),
+        ({"task_kwargs": {"random": 1.5}}, "random=1.5"),
+        ({"environment_kwargs": {"foo": 1}}, "environment_kwargs 'foo'"),
+    ],
+)
+def test_suite_load_names_the_bad_argument(kwargs, needle):
+    from fishmj import suite
+
+    with pytest.raises(InputError, match=needle):
+        suite.load("fish", "cruise", **kwargs)
+
+
+def test_gymnasium_view_refuses_a_bad_flag_and_a_step_after_the_end():
+    from fishmj import gym
+
+    with pytest.raises(InputError, match="flat="):
+        gym.make("fish/cruise", plant="analytic", flat="no")
+    env = gym.make("fish/cruise", plant="analytic", time_limit=0.2)
+    env.reset(seed=0)
+    while not any(env.step(np.zeros(2, np.float32))[2:4]):
+        pass
+    with pytest.raises(InputError, match="reset"):
+        env.step(np.zeros(2, np.float32))
+
+
+def test_train_refuses_empty_hidden_layers(tmp_path, capsys):
+    _refused(capsys, ["train", "--hidden", "0,0", "--out", str(tmp_path / "r")], "hidden=")
+
+
+def test_a_csv_with_a_byte_order_mark_is_read(tmp_path, capsys):
+    path = tmp_path / "a.csv"
+    path.write_bytes(b"\xef\xbb\xbftau_u,tau_r\n1,0\n2,0\n")
+    code, out, _ = _cli(capsys, ["simulate", "--actions", str(path)])
+    assert code == 0 and len(out) == 4  # header, the start and one row per action
 
 
 # ---- clean shutdown ----------------------------------------------------------------------

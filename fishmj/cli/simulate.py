@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from fishmj.cli.common import add_command, write_csv
-from fishmj.errors import InputError
+from fishmj.errors import InputError, PlantUnstable
 from fishmj.paper import paper
 from fishmj.plants import PLANTS, make_plant
 from fishmj.validation import check_not_input, check_state, parse_vector, read_csv_columns
@@ -50,11 +50,10 @@ def run(args) -> int:
         try:
             state = plant.step(a[None])
         except (ArithmeticError, ValueError) as exc:  # e.g. cos of an overflowed heading
-            if isinstance(exc, InputError):
+            if isinstance(exc, InputError) and not isinstance(exc, PlantUnstable):
                 raise
-            state = np.full((1, 6), np.nan)
-        diverged = not np.all(np.isfinite(state)) or getattr(plant, "warnings", lambda: 0)()
-        if diverged:  # MuJoCo resets an unstable simulation to zeros and only warns
+            state = np.full((1, 6), np.nan)  # the start is the only argument here
+        if not np.all(np.isfinite(state)):
             raise InputError(
                 f"--init {args.init}: the {args.plant} plant diverged by "
                 f"t = {plant.time:.1f} s; expected a state the fish can swim "

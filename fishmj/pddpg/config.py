@@ -109,6 +109,7 @@ class TrainConfig:
         }
         checks = {
             "role": self.role in ("leader", "follower"),
+            "hidden": len(self.hidden) == 2 and min(self.hidden) >= 1,
             "seeds": len(self.seeds) > 0,
             "nps": len(self.nps) > 0 and all(n >= 0 for n in self.nps),
             "episodes": self.episodes >= 1,

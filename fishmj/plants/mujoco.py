@@ -19,13 +19,20 @@ import mujoco
 import numpy as np
 
 from fishmj.dynamics import CONTROL_PERIOD, STATE_DIM
-from fishmj.errors import InputError
+from fishmj.errors import InputError, PlantUnstable
 from fishmj.mjcf import FishIndex, Knobs, build_model, get_states, set_states
 from fishmj.params import TABLE1
 from fishmj.plants.base import Plant
 from fishmj.plants.contact import PushInertia
-from fishmj.plants.tail import TailServo
+from fishmj.plants.tail import TailServo, check_phases
 from fishmj.wake import WakeModel
+
+# MuJoCo's warnings that it reset an unphysical simulation (accelerations, positions, speeds)
+_UNSTABLE = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+)
 
 
 class MujocoPlant(Plant):
@@ -105,6 +112,9 @@ class MujocoPlant(Plant):
         self.substeps = max(1, round(self.dt / model.opt.timestep))
         model.opt.timestep = self.dt / self.substeps
         hz = knobs.get("tail_hz", Knobs.tail_hz)
+        if tail_phase is not None and hz <= 0:
+            check_phases(tail_phase, self.n_fish)
+            raise InputError(f"tail_phase={tail_phase!r}: the tail is welded; set tail_hz > 0")
         self._tail = (
             TailServo(model, self.index, hz, knobs.get("tail_amp", Knobs.tail_amp), tail_phase)
             if hz > 0
@@ -114,6 +124,7 @@ class MujocoPlant(Plant):
         self._wake = wake if self.n_fish > 1 else None  # a lone fish has no neighbours
         self._wake_params = params
         self._queue: deque[np.ndarray] = deque()
+        self._knobs = dict(knobs)
         self.reset()
 
     @classmethod
@@ -179,7 +190,20 @@ class MujocoPlant(Plant):
             mujoco.mj_step(self.model, self.data, self.substeps)
         else:
             self._substeps(touching)
+        self._check_stable()
         self._draw_noise()
+
+    def _check_stable(self) -> None:
+        """PlantUnstable when MuJoCo found the state unphysical in this period (it then resets
+        the simulation to rest and only warns), naming the model arguments in force."""
+        bad = [w for w in _UNSTABLE if self.data.warning[w].number]
+        if bad:
+            knobs = ", ".join(f"{k}={v!r}" for k, v in self._knobs.items()) or "none"
+            raise PlantUnstable(
+                f"the {self.name} plant became unstable by t = {self.time + self.dt:.1f} s "
+                f"(MuJoCo: {', '.join(mujoco.mjtWarning(w).name for w in bad)}); its model "
+                f"arguments ({knobs}) or its start make the fish unphysical"
+            )
 
     def _substeps(self, touching: bool) -> None:
         """One control period step by step: the tail's targets, the pushes' inertia."""

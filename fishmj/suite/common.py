@@ -45,6 +45,7 @@ from fishmj.validation import (  # noqa: F401 (check_pose: re-exported for the t
     check_points,
     check_pose,
     check_positive,
+    check_random,
     check_time_limit,
 )
 
@@ -300,6 +301,14 @@ class TargetTask(base.Task):
         return None
 
 
+# what a user may pass to dm_control's Environment (fishmj sets the rest)
+ENVIRONMENT_OPTIONS = tuple(
+    name
+    for name in inspect.signature(control.Environment).parameters
+    if name not in ("self", "physics", "task", "time_limit", "control_timestep")
+)
+
+
 def make_environment(
     task: TargetTask,
     time_limit: float,
@@ -309,9 +318,20 @@ def make_environment(
 ) -> control.Environment:
     """The dm_control Environment of ``task`` on ``plant``, one marker per fish."""
     time_limit = check_time_limit(time_limit)
+    environment_kwargs = dict(environment_kwargs or {})
+    for key in environment_kwargs:
+        if key not in ENVIRONMENT_OPTIONS:
+            raise InputError(
+                f"environment_kwargs {key!r}: expected one of {', '.join(ENVIRONMENT_OPTIONS)}"
+            )
     physics = FishPhysics.for_plant(
         plant, n_fish=task.n_fish, n_markers=task.n_fish, plant_kwargs=plant_kwargs
     )
+    if not math.isclose(physics.plant.dt, CONTROL_PERIOD):
+        raise InputError(
+            f"dt={physics.plant.dt:g}: a suite task's plant steps its {CONTROL_PERIOD:g} s "
+            "control period (dt is for plants stepped directly)"
+        )
     steps = time_limit / CONTROL_PERIOD
     task.step_limit = math.ceil(steps - 1e-9) if math.isfinite(steps) else None
     return control.Environment(
@@ -319,7 +339,7 @@ def make_environment(
         task,
         time_limit=time_limit,
         control_timestep=CONTROL_PERIOD,
-        **(environment_kwargs or {}),
+        **environment_kwargs,
     )
 
 
@@ -379,7 +399,7 @@ def task_factory(
         bound.apply_defaults()
         env_args = {k: bound.arguments.pop(k) for k in env_names}
         check_arguments(task_class, bound.arguments)
-        task = task_class(random=env_args.pop("random"), **bound.arguments)
+        task = task_class(random=check_random(env_args.pop("random")), **bound.arguments)
         return make_environment(task, **env_args)
 
     factory.__name__ = factory.__qualname__ = name
