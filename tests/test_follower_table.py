@@ -151,3 +151,19 @@ def test_contact_figures_read_the_metric_window_only():
     short = Episode(t[:50], states[:50], ep.targets[:50], ep.actions[:49], ep.rewards[:49], True)
     near, top, slowest = contact_figures(short)
     assert np.all(np.isnan(near)) and np.isnan(top) and np.isnan(slowest)
+
+
+def test_random_layout_is_one_row_per_seed_on_that_seeds_school():
+    """``--layouts random``: seed S is row ``random:S``, one episode on school/random's school
+    of S (its follower count: one RMSE per follower)."""
+    from fishmj import suite
+    from fishmj.studies.follower_table import layout_rows, run_cell
+
+    assert layout_rows(["square", "random"], [7, 8]) == [
+        ("square", [7, 8]),
+        ("random:7", [7]),
+        ("random:8", [8]),
+    ]
+    cell = run_cell("random:7", "analytic", "rigid", "los", "los", [7], 21.0)
+    n = suite.load("school", "random", task_kwargs={"random": 7}).task.n_followers
+    assert cell["layout"] == "random:7" and len(cell["phi_rmse_deg_per_run"]) == n

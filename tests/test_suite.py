@@ -67,7 +67,7 @@ def test_rewards_observations_and_reproducibility(domain, task):
 def test_initial_state_is_randomised(domain, task):
     s0 = _load(domain, task, seed=0).reset().observation["state"]
     s1 = _load(domain, task, seed=1).reset().observation["state"]
-    assert not np.allclose(s0, s1)
+    assert s0.shape != s1.shape or not np.allclose(s0, s1)  # school/random: another school
 
 
 @pytest.mark.parametrize("domain, task", TASKS)

@@ -34,7 +34,11 @@ def add_parser(sub) -> None:
         help="seed of the first episode of each cell (+1 each); 0-2 are the ones the "
         "shipped follower was chosen on",
     )
-    p.add_argument("--layouts", default=",".join(study.LAYOUTS), help="layouts or layout JSONs")
+    p.add_argument(
+        "--layouts",
+        default=",".join(study.LAYOUTS),
+        help="layouts or layout JSONs; random: school/random, one drawn school per seed",
+    )
     p.add_argument("--plants", default=",".join(study.PLANTS), help=f"of {', '.join(PLANTS)}")
     p.add_argument("--forms", default=",".join(study.FORMS), help="eq (1) forms")
     p.add_argument(
@@ -90,6 +94,11 @@ def run(args) -> int:
         + (f", first {args.n_followers} follower(s)" if args.n_followers is not None else "")
         + "".join(f", {k}={v}" for k, v in knobs.items())
         + ")"
+    )
+    n = out["cells_total"]
+    print(
+        f"{followers[0]}: lowest phi_sg RMSE in {out['cells_lowest_rmse']}/{n} cells, "
+        f"mean distance <= {out['max_distance_m']} m in {out['cells_close']}/{n}"
     )
     if args.json:
         print_json(out)

@@ -8,15 +8,17 @@ and eq-(1) form, with the same leader, scored by the paper's phi_sg RMSE / MAE o
 Each cell (layout, plant, eq1_form, follower controller) runs ``seeds`` episodes (start jitter
 drawn from seeds ``first_seed``, ``first_seed + 1``, ...) with every follower of the layout
 driven by that controller and the leader by ``--leader`` (default ``pddpg``, the shipped
-leader). Followers and leader are controller specs (:mod:`fishmj.controllers.spec`, e.g.
-``pddpg:PATH`` a policy file, ``pddpg+lead=0`` no distance lead). Figures are means over
-seeds and over the layout's followers (the progress lines and the JSON add how close each
-follower's centre comes to the leader's and the leader's slowest and top surge speed over the
-window: a follower that pushes the leader shows as a leader faster than it swims alone, one that
-blocks it as a leader that all but stops); ``wins``
-says, per (layout, plant, form), whether the first controller has the lowest RMSE with mean
-distance <= ``max_distance`` (0.6 m). ``--plant-arg`` sets a model knob of the MuJoCo plants
-(:class:`fishmj.mjcf.Knobs`, e.g. ``fish_contacts=off``); the analytic plant has none.
+leader). The layout ``random`` is the task ``school/random``, one row per seed S
+(``random:S``, one episode on the school that S draws: N seeds = N layouts). Followers and
+leader are controller specs (:mod:`fishmj.controllers.spec`, e.g. ``pddpg:PATH`` a policy
+file, ``pddpg+lead=0`` no distance lead). Figures are means over seeds and over the layout's
+followers (the progress lines and the JSON add how close each follower's centre comes to the
+leader's and the leader's slowest and top surge speed over the window: a follower that pushes
+the leader shows as a leader faster than it swims alone, one that blocks it as a leader that
+all but stops); ``wins`` says, per (layout, plant, form), whether the first controller has the
+lowest RMSE (``lowest_rmse``) with mean distance <= ``max_distance`` (0.6 m, ``close``).
+``--plant-arg`` sets a model knob of the MuJoCo plants (:class:`fishmj.mjcf.Knobs`, e.g.
+``fish_contacts=off``); the analytic plant has none.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.school import SQUARE_WINDOW_S
 
 LAYOUTS = ("square", "triangle", "zigzag")
+RANDOM = "random"  # the layout name of the task school/random (one drawn school per seed)
 PLANTS = ("analytic", "mujoco")
 FORMS = ("rigid", "printed")
 FOLLOWERS = ("pddpg", "nmpc", "los")  # the default comparison, the first is compared
@@ -58,7 +61,8 @@ def contact_figures(episode) -> tuple[list[float], float, float]:
 def follower_figures(episodes: list[dict], follower: str, leader: str) -> dict[str, list[float]]:
     """phi_sg RMSE / MAE (deg) and mean distance (m) over t in [10, 20] s of every follower in
     the school episodes ``episodes`` (``task_kwargs`` of ``school/square``, each with its
-    ``random`` seed; a ``layout`` in them replaces the square), every follower driven by
+    ``random`` seed; a ``layout`` in them replaces the square, ``random`` is school/random's
+    school of that seed), every follower driven by
     ``follower`` and the leader by ``leader``; and :func:`contact_figures` (the leader's
     speeds once per follower)."""
     figures: dict[str, list[float]] = {
@@ -72,7 +76,10 @@ def follower_figures(episodes: list[dict], follower: str, leader: str) -> dict[s
     followers: list[Controller] = []  # built once; every episode resets them
     lead = controller_from_spec(leader, "leader")
     for kwargs in episodes:
-        env = suite.load("school", "square", task_kwargs=kwargs)
+        task = "square"
+        if kwargs.get("layout") == RANDOM:
+            task, kwargs = RANDOM, {k: v for k, v in kwargs.items() if k != "layout"}
+        env = suite.load("school", task, task_kwargs=kwargs)
         n = env.task.n_controlled
         while len(followers) < n - 1:
             followers.append(controller_from_spec(follower, "follower"))
@@ -108,7 +115,7 @@ def run_cell(
     plant_kwargs = (knobs or None) if plant.startswith("mujoco") else None
     episodes = [
         {
-            "layout": layout,
+            "layout": RANDOM if layout.startswith(RANDOM + ":") else layout,
             "plant": plant,
             "random": s,
             "eq1_form": form,
@@ -129,6 +136,18 @@ def run_cell(
     }
 
 
+def layout_rows(layouts, seeds: list[int]) -> list[tuple[str, list[int]]]:
+    """(row label, seeds) per layout: a named layout runs every seed; ``random`` gives one row
+    per seed S, ``random:S``, the school that seed draws."""
+    return [
+        row
+        for layout in layouts
+        for row in (
+            [(f"{RANDOM}:{s}", [s]) for s in seeds] if layout == RANDOM else [(layout, seeds)]
+        )
+    ]
+
+
 def follower_table(
     followers: list[str],
     leader: str = "pddpg",
@@ -143,11 +162,13 @@ def follower_table(
     n_followers: int | None = None,
     first_seed: int = 0,
 ) -> dict:
-    """Every cell, and per (layout, plant, form) whether ``followers[0]`` wins; ``knobs``
+    """Every cell, and per (layout, plant, form) whether ``followers[0]`` wins (its RMSE the
+    lowest, ``lowest_rmse``, and its mean distance <= ``max_distance``, ``close``); ``knobs``
     are model knobs of the MuJoCo plants; ``n_followers``: each layout's first N followers
     (None: all)."""
+    rows = layout_rows(layouts, list(range(first_seed, first_seed + seeds)))
     cells = []
-    for layout in layouts:
+    for layout, row_seeds in rows:
         for plant in plants:
             for form in forms:
                 for f in followers:
@@ -159,7 +180,7 @@ def follower_table(
                             form,
                             f,
                             leader,
-                            list(range(first_seed, first_seed + seeds)),
+                            row_seeds,
                             time_limit,
                             knobs,
                             n_followers,
@@ -177,7 +198,7 @@ def follower_table(
                             file=sys.stderr,
                         )
     wins = []
-    for layout in layouts:
+    for layout, _ in rows:
         for plant in plants:
             for form in forms:
                 group = [
@@ -187,15 +208,16 @@ def follower_table(
                 ]
                 first = group[0]
                 best = min(c["phi_rmse_deg"] for c in group[1:]) if len(group) > 1 else np.inf
+                lowest = bool(first["phi_rmse_deg"] < best)
+                close = bool(first["mean_distance_m"] <= max_distance)
                 wins.append(
                     {
                         "layout": layout,
                         "plant": plant,
                         "eq1_form": form,
-                        "win": bool(
-                            first["phi_rmse_deg"] < best
-                            and first["mean_distance_m"] <= max_distance
-                        ),
+                        "win": lowest and close,
+                        "lowest_rmse": lowest,
+                        "close": close,
                     }
                 )
     return {
@@ -209,6 +231,8 @@ def follower_table(
         "cells": cells,
         "wins": wins,
         "cells_won": sum(w["win"] for w in wins),
+        "cells_lowest_rmse": sum(w["lowest_rmse"] for w in wins),
+        "cells_close": sum(w["close"] for w in wins),
         "cells_total": len(wins),
     }
 

@@ -8,8 +8,12 @@ the leader's start pose; everyone gets a start jitter (``start_jitter`` = 0.1 m,
 mission ends when the leader has reached its last waypoint.
 
 Tasks: ``square`` (Sec. 4.2.3; the agent drives every fish), ``triangle``, ``zigzag`` (other
-layouts from ``tasks/``), and ``follow`` (the leader is driven by ``leader_controller``, the
-agent drives one follower: the task used to train or test a follower alone).
+layouts from ``tasks/``), ``follow`` (the leader is driven by ``leader_controller``, the
+agent drives one follower: the task used to train or test a follower alone) and ``random``
+(a layout drawn from the task's seed, :func:`fishmj.suite.missions.random_layout`: 1-4
+followers, their offsets and the leader's turns; the agent drives every fish as in ``square``,
+so the follower table and the studies put their leader and followers on it as on the shipped
+layouts; ``leader_controller`` scripts the leader as in ``follow``).
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from fishmj.paper import paper
 from fishmj.state import PHI, XY
 from fishmj.suite.common import TargetTask, WaypointTracker, check_positive, task_factory
 from fishmj.suite.layouts import Layout, layout_from_dict, load_layout
+from fishmj.suite.missions import random_layout
 from fishmj.suite.physics import FishPhysics
 
 if TYPE_CHECKING:
@@ -210,5 +215,32 @@ follow = SUITE.add("benchmarking")(
         "drives one follower (``n_followers`` = 1 by default).",
         leader_controller="los",
         n_followers=1,
+    )
+)
+
+
+def random_school(
+    eq1_form: Eq1Form = "rigid",
+    n_followers: int | None = None,
+    start_jitter: tuple[float, float] = (0.1, np.deg2rad(5.0)),
+    d_max: float = D_MAX_COOPERATIVE,
+    leader_controller: Leader | str | None = None,
+    random=None,
+) -> School:
+    """A :class:`School` on the layout :func:`random_layout` draws from ``random`` (a seed or
+    RandomState), whose stream then draws the start jitter: one seed, one school."""
+    rng = random if isinstance(random, np.random.RandomState) else np.random.RandomState(random)
+    return School(
+        random_layout(rng), n_followers, eq1_form, start_jitter, d_max, leader_controller, rng
+    )
+
+
+random = SUITE.add()(
+    task_factory(
+        "random",
+        random_school,
+        60.0,
+        "A school on a layout drawn from the seed (``random``): 1-4 followers, their eq (1) "
+        "offsets and the leader's start and turns; the agent drives every fish.",
     )
 )
