@@ -353,3 +353,17 @@ def test_sigterm_stops_every_worker_and_the_rerun_finishes(tmp_path):
     assert all(json.loads(line) for line in log.read_text().splitlines())
     assert main([*argv[1:-4], "--jobs", "1", "--out", str(out)]) == 0  # the rest, in-process
     assert len(log.read_text().splitlines()) == 8
+
+
+def test_a_full_disk_is_one_line(tmp_path, capsys, monkeypatch):
+    """An operating-system error while writing (here: no space left) is one stderr line."""
+    import errno
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "s.csv"))
+
+    monkeypatch.setattr("fishmj.cli.simulate.write_csv", full)
+    path = tmp_path / "a.csv"
+    path.write_text("tau_u,tau_r\n1,0\n")
+    code, _, err = _cli(capsys, ["simulate", "--actions", str(path), "--out", tmp_path / "s.csv"])
+    assert code == 1 and len(err) == 1 and "No space left" in err[0] and "s.csv" in err[0]

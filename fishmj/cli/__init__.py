@@ -5,7 +5,8 @@ module, ``_`` written ``-`` (``follower_table.py`` is ``fishmj follower-table``)
 parser with ``func`` set (see ``common.add_command``). Only the module of the command being run
 is imported (``fishmj --help`` imports them all), so a command pays for the libraries it uses
 and no others. User errors (``InputError``, and argparse's own) exit with
-status 2 and one stderr line; Ctrl-C and SIGTERM with 130 and one line (no traceback).
+status 2 and one stderr line; an operating-system error (a full disk) with 1 and one line;
+Ctrl-C and SIGTERM with 130 and one line (no traceback).
 """
 
 from __future__ import annotations
@@ -63,6 +64,10 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"fishmj {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # the machine, not the input: a full disk, a vanished folder
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"fishmj {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print(
             f"fishmj {args.command}: interrupted; what finished is kept (the same command "
