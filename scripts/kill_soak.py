@@ -1,0 +1,153 @@
+"""SIGKILL soak: kill fishmj eval, robustness and train at random moments, rerun, compare.
+
+For each command: one uninterrupted run, then a run that is SIGKILLed ``--kills`` times at
+uniformly random moments within the uninterrupted run's duration (each rerun resumes: the
+same command for the studies, ``--resume`` for training) and finally run to its end. Passes
+when every file the killed run left parses and its results equal the uninterrupted run's
+(studies: every cell's score by key; training: log.csv and the policy arrays). Prints a table,
+then one JSON line with the machine. Small grids by default (a few minutes on 2 cores).
+
+    .venv/bin/python scripts/kill_soak.py [--kills 5] [--seed 0] [--only eval,robustness,train]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import platform
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+FISHMJ = str(Path(sys.executable).parent / "fishmj")
+STUDY = ["--tasks", "fish/cruise,school/follow", "--seeds", "2", "--jobs", "2"]
+COMMANDS = {
+    "eval": (["eval", *STUDY, "--controllers", "los,nmpc"], []),
+    "robustness": (["robustness", *STUDY, "--controllers", "los", "--axes", "plant,lag"], []),
+    "train": (
+        ["train", "--episodes", "8", "--hidden", "64,48", "--learning-starts", "50"]
+        + ["--task-arg", "time_limit=5", "--plant", "analytic", "--checkpoint-every", "1"]
+        + ["--no-progress"],
+        ["--resume"],
+    ),
+}
+
+
+def _run(argv: list[str], out: Path, kill_after: float | None = None) -> tuple[int, float]:
+    """Exit status and wall time of ``fishmj ARGV --out OUT``, SIGKILLed after ``kill_after``
+    seconds when given (status -9 if it was still running)."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(
+        [FISHMJ, *argv, "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # the kill takes the study's workers with it
+    )
+    try:
+        proc.wait(timeout=kill_after)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    return proc.returncode, time.perf_counter() - t0
+
+
+def _parses(folder: Path) -> list[str]:
+    """Files under ``folder`` that do not parse as what their suffix says."""
+    bad = []
+    for path in folder.rglob("*"):
+        try:
+            if path.suffix == ".jsonl":
+                [json.loads(line) for line in path.read_text().splitlines()]
+            elif path.suffix == ".json":
+                json.loads(path.read_text())
+            elif path.suffix == ".csv":
+                rows = list(csv.reader(path.read_text().splitlines()))
+                if len({len(r) for r in rows}) > 1:
+                    raise ValueError("ragged rows")
+            elif path.suffix == ".npz":
+                with np.load(path, allow_pickle=False) as z:
+                    [z[k] for k in z.files]
+        except Exception as exc:  # noqa: BLE001 (any failure to parse is the finding)
+            bad.append(f"{path.relative_to(folder)}: {exc}")
+    return bad
+
+
+def _results(name: str, folder: Path):
+    """What must match: the cells' scores by key, or the log and the policies' bytes (a NaN
+    d_max is equal to itself)."""
+    if name == "train":
+        log = (folder / "log.csv").read_text()
+        policies = {}
+        for p in sorted(folder.glob("policy_*.npz")):
+            with np.load(p, allow_pickle=False) as z:
+                policies[p.name] = {k: (z[k].dtype.str, z[k].tobytes()) for k in z.files}
+        return log, policies
+    cells = {}
+    for line in (folder / "cells.jsonl").read_text().splitlines():
+        record = json.loads(line)
+        if record.get("error") is None:
+            cells[record["key"]] = (record.get("result") or {}).get("score")
+    return cells
+
+
+def _resume(flags: list[str], out: Path) -> list[str]:
+    """``flags`` where ``out`` holds a run to go on with (a kill may come before it has one)."""
+    return flags if (out / "config.json").is_file() else []
+
+
+def soak(name: str, kills: int, rng: random.Random, root: Path) -> dict:
+    argv, resume = COMMANDS[name]
+    status, full_s = _run(argv, root / f"{name}_full")
+    assert status == 0, f"{name}: the uninterrupted run failed ({status})"
+    killed_at, statuses = [], []
+    out = root / f"{name}_killed"
+    for _ in range(kills):
+        moment = rng.uniform(0.1, 1.0) * full_s
+        killed_at.append(round(moment, 2))
+        statuses.append(_run([*argv, *_resume(resume, out)], out, kill_after=moment)[0])
+    final, _ = _run([*argv, *_resume(resume, out)], out)
+    bad = _parses(out)
+    same = final == 0 and _results(name, out) == _results(name, root / f"{name}_full")
+    return {
+        "command": "fishmj " + " ".join(argv),
+        "uninterrupted_s": round(full_s, 1),
+        "killed_at_s": killed_at,
+        "kill_statuses": statuses,
+        "final_status": final,
+        "unparsable": bad,
+        "same_results": same,
+        "ok": same and not bad,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--kills", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--only", default=",".join(COMMANDS))
+    args = parser.parse_args()
+    rng = random.Random(args.seed)
+    with tempfile.TemporaryDirectory(prefix="fishmj_soak_") as tmp:
+        rows = {n: soak(n, args.kills, rng, Path(tmp)) for n in args.only.split(",")}
+    print(f"{'command':<11} {'full s':>6}  kills at (s)                     same  files ok")
+    for name, r in rows.items():
+        at = ", ".join(f"{t:g}" for t in r["killed_at_s"])
+        print(
+            f"{name:<11} {r['uninterrupted_s']:6.1f}  {at:<32} {r['same_results']!s:5} "
+            f"{not r['unparsable']}"
+        )
+    machine = {"platform": platform.platform(), "cores": os.cpu_count()}
+    print(json.dumps({"kills": args.kills, "seed": args.seed, "rows": rows, "machine": machine}))
+    sys.exit(0 if all(r["ok"] for r in rows.values()) else 1)
+
+
+if __name__ == "__main__":
+    main()
