@@ -20,7 +20,7 @@ def a_file(tmp_path):
         (["run", "fish/cruise", "--plant", "analytic", "--video", "{file}/x.mp4"], "--video"),
         (["run", "fish/cruise", "--plant", "analytic", "--video", "{dir}/x.avi"], ".mp4"),
         (["demo", "--out", "{dir}/demo"], "--out"),
-        (["render", "fish/cruise", "--out", "{dir}/cruise.gif"], ".mp4"),
+        (["render", "fish/cruise", "--out", "{dir}/cruise.webm"], ".gif"),
         (["train", "--out", "{file}", "--episodes", "1"], "--out"),
         (["eval", "--quick", "--out", "{file}"], "--out"),
         (["reproduce", "--quick", "--out", "{file}"], "--out"),

@@ -12,13 +12,13 @@ import sys
 import time
 
 from fishmj.cli.common import add_command, print_json
-from fishmj.cli.run import Mission, check_specs, run_task
+from fishmj.cli.run import Mission, add_video_arguments, check_specs, run_task, video_options
 from fishmj.controllers import parse_spec
 from fishmj.paper import paper
 from fishmj.plants import PLANTS
 from fishmj.resources import RENDERS
 from fishmj.runner import RANDOM
-from fishmj.validation import check_video_file
+from fishmj.video import check_video_path
 
 
 def add_parser(sub) -> None:
@@ -29,17 +29,20 @@ def add_parser(sub) -> None:
         "--followers", default="pddpg,nmpc", help="controller specs of the two followers"
     )
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default=str(RENDERS / "demo_square.mp4"), help="MP4 path")
+    p.add_argument("--out", default=str(RENDERS / "demo_square.mp4"), help="MP4 or GIF path")
+    add_video_arguments(p)
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
 
 
 def run(args) -> int:
-    check_video_file("--out", args.out)
+    check_video_path("--out", args.out)
+    options = video_options(args)
     t0 = time.perf_counter()
     names = check_specs("--leader", [args.leader]) + check_specs(
         "--followers", args.followers.split(",")
     )
-    result = run_task(Mission("school/square", args.plant, names), args.seed, 1, video=args.out)
+    mission = Mission("school/square", args.plant, names)
+    result = run_task(mission, args.seed, 1, video=args.out, options=options)
     result["video"] = args.out
     result["wall_s"] = time.perf_counter() - t0
     if args.json:

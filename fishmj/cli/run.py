@@ -14,8 +14,8 @@ from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
 from fishmj.plants import PLANTS
 from fishmj.runner import RANDOM, ControllerPolicy, run_episode
-from fishmj.validation import argument_names, check_seed, check_video_file, parse_key_values
-from fishmj.video import VideoRecorder
+from fishmj.validation import argument_names, check_seed, parse_key_values
+from fishmj.video import VIEWS, VideoOptions, VideoRecorder, check_video_path, gif_every
 
 DEFAULT_CONTROLLER = "los"
 # Factory arguments the command sets itself (--seed, --plant, --plant-arg; --leader drives
@@ -105,7 +105,8 @@ def add_parser(sub) -> None:
     p = add_command(sub, "run", "run a suite task with controllers and print its metrics", run)
     add_task_arguments(p)
     p.add_argument("--episodes", type=int, default=1)
-    p.add_argument("--video", default=None, help="MP4 path: record the first episode (top view)")
+    p.add_argument("--video", default=None, help="MP4 or GIF path: record the first episode")
+    add_video_arguments(p)
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
 
 
@@ -135,11 +136,73 @@ def controller_names(task, args) -> tuple[list[str], dict]:
     return [leader, *followers], {}
 
 
-def run_task(m: Mission, seed: int = 0, episodes: int = 1, video: str | None = None) -> dict:
-    """Run ``episodes`` episodes of ``m`` (seeds ``seed``, ``seed+1``...), summarise metrics."""
+def add_video_arguments(p) -> None:
+    """How the video is recorded: options shared by ``run``, ``render`` and ``demo``."""
+    p.add_argument(
+        "--view",
+        choices=list(VIEWS),
+        default="top",
+        help="top: the whole pool, 640x640; track: the camera following the leader, 960x540",
+    )
+    p.add_argument("--size", default=None, metavar="WxH", help="frame size (default per --view)")
+    p.add_argument(
+        "--trail-seconds",
+        type=float,
+        default=None,
+        help="seconds of trail shown, fading over the older half (default 20, 4 above 8 fish)",
+    )
+    p.add_argument("--speed", type=float, default=1.0, help="playback speed (1: real time)")
+
+
+def video_options(args) -> VideoOptions:
+    """The recording options of ``add_video_arguments``, checked."""
+    size = None
+    if args.size is not None:
+        w, _, h = args.size.lower().partition("x")
+        if not (w.isdigit() and h.isdigit()):
+            raise InputError(f"--size {args.size}: expected WIDTHxHEIGHT in pixels, e.g. 640x640")
+        size = (int(w), int(h))
+    return VideoOptions(args.view, size, args.trail_seconds, args.speed)
+
+
+def video_recorder(env, policy: ControllerPolicy, path: str, options: VideoOptions):
+    """A recorder of ``env``'s episode for ``path`` (its format from the suffix), with a
+    progress bar counting frames: the reset's and one a step."""
+    limit = getattr(env, "_step_limit", None)
+    bar = tqdm(
+        total=int(limit) + 1 if limit is not None and limit < float("inf") else None,
+        desc="render",
+        unit="frame",
+        file=sys.stderr,
+        leave=False,
+    )
+    width, height = options.size or (None, None)
+    return VideoRecorder(
+        options.camera,
+        width,
+        height,
+        task=env.task,
+        names=policy.names,
+        trail_seconds=options.trail_seconds,
+        fmt="gif" if path.lower().endswith(".gif") else "mp4",
+        gif_every=gif_every(options.speed / env.physics.plant.dt),
+        progress=bar,
+    )
+
+
+def run_task(
+    m: Mission,
+    seed: int = 0,
+    episodes: int = 1,
+    video: str | None = None,
+    options: VideoOptions | None = None,
+) -> dict:
+    """Run ``episodes`` episodes of ``m`` (seeds ``seed``, ``seed+1``...), summarise metrics;
+    ``video``: record the first episode there, as ``options`` say."""
     if episodes < 1:
         raise InputError(f"--episodes {episodes}: expected >= 1")
     check_seed("--seed", seed, count=episodes)
+    options = options or VideoOptions()
     per_episode = []
     for k in range(episodes):
         env = suite.load_name(
@@ -153,22 +216,13 @@ def run_task(m: Mission, seed: int = 0, episodes: int = 1, video: str | None = N
             },
         )
         policy = ControllerPolicy(env.task, m.names, seed=seed + k)
-        recorder = None
-        if video and k == 0:
-            bar = tqdm(
-                total=getattr(env, "_step_limit", None),
-                desc="render",
-                unit="frame",
-                file=sys.stderr,
-                leave=False,
-            )
-            recorder = VideoRecorder(progress=bar)
+        recorder = video_recorder(env, policy, video, options) if video and k == 0 else None
         ep = run_episode(env, policy, on_step=recorder)
-        if recorder is not None:
-            recorder.progress.close()
         per_episode.append(episode_metrics(env.task, ep))
         if recorder is not None:
-            print(f"video: {recorder.write(video)}", file=sys.stderr)
+            recorder.close_progress()
+            fps = options.speed / env.physics.plant.dt
+            print(f"video: {recorder.write(video, fps)}", file=sys.stderr)
         print(
             f"episode {k + 1}/{episodes}: return {ep.episode_return:.1f}, success {ep.success}",
             file=sys.stderr,
@@ -186,8 +240,10 @@ def run_task(m: Mission, seed: int = 0, episodes: int = 1, video: str | None = N
 
 def run(args) -> int:
     if args.video:
-        check_video_file("--video", args.video)
-    result = run_task(mission_from_args(args), args.seed, args.episodes, args.video)
+        check_video_path("--video", args.video)
+    result = run_task(
+        mission_from_args(args), args.seed, args.episodes, args.video, video_options(args)
+    )
     return emit(result, args.json, print_table)
 
 
