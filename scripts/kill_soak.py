@@ -1,8 +1,9 @@
 """SIGKILL soak: kill fishmj eval, robustness and train at random moments, rerun, compare.
 
-For each command: one uninterrupted run, then a run that is SIGKILLed ``--kills`` times at
-uniformly random moments within the uninterrupted run's duration (each rerun resumes: the
-same command for the studies, ``--resume`` for training) and finally run to its end. Passes
+For each command: one uninterrupted run, then a run that is SIGKILLed ``--kills`` times, each
+time a random 0-0.5 s after it has written 1-3 more records (cells or log rows), so every kill
+lands mid-run at a random place (each rerun resumes: the same command for the studies,
+``--resume`` for training), and finally run to its end. Passes
 when every file the killed run left parses and its results equal the uninterrupted run's
 (studies: every cell's score by key; training: log.csv and the policy arrays). Prints a table,
 then one JSON line with the machine. Small grids by default (a few minutes on 2 cores).
@@ -41,22 +42,29 @@ COMMANDS = {
 }
 
 
-def _run(argv: list[str], out: Path, kill_after: float | None = None) -> tuple[int, float]:
-    """Exit status and wall time of ``fishmj ARGV --out OUT``, SIGKILLed after ``kill_after``
-    seconds when given (status -9 if it was still running)."""
-    t0 = time.perf_counter()
+def _lines(path: Path) -> int:
+    return path.read_text().count("\n") if path.is_file() else 0
+
+
+def _run(argv: list[str], out: Path, kill: tuple[Path, int, float] | None = None) -> int:
+    """Exit status of ``fishmj ARGV --out OUT``. ``kill = (file, n, delay)``: SIGKILL the
+    process and its workers ``delay`` s after ``file`` has gained ``n`` lines (status -9; the
+    run's own status if it ends first)."""
     proc = subprocess.Popen(
         [FISHMJ, *argv, "--out", str(out)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,  # the kill takes the study's workers with it
     )
-    try:
-        proc.wait(timeout=kill_after)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    return proc.returncode, time.perf_counter() - t0
+    if kill is not None:
+        file, n, delay = kill
+        target = _lines(file) + n
+        while proc.poll() is None and _lines(file) < target:
+            time.sleep(0.01)
+        time.sleep(delay)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    return proc.wait()
 
 
 def _parses(folder: Path) -> list[str]:
@@ -105,21 +113,23 @@ def _resume(flags: list[str], out: Path) -> list[str]:
 
 def soak(name: str, kills: int, rng: random.Random, root: Path) -> dict:
     argv, resume = COMMANDS[name]
-    status, full_s = _run(argv, root / f"{name}_full")
-    assert status == 0, f"{name}: the uninterrupted run failed ({status})"
-    killed_at, statuses = [], []
+    t0 = time.perf_counter()
+    assert _run(argv, root / f"{name}_full") == 0, f"{name}: the uninterrupted run failed"
+    full_s = time.perf_counter() - t0
     out = root / f"{name}_killed"
+    records = out / ("log.csv" if name == "train" else "cells.jsonl")
+    kills_at, statuses = [], []
     for _ in range(kills):
-        moment = rng.uniform(0.1, 1.0) * full_s
-        killed_at.append(round(moment, 2))
-        statuses.append(_run([*argv, *_resume(resume, out)], out, kill_after=moment)[0])
-    final, _ = _run([*argv, *_resume(resume, out)], out)
+        kill = (records, rng.randint(1, 3), rng.uniform(0.0, 0.5))
+        kills_at.append(f"+{kill[1]} rec +{kill[2]:.2f} s")
+        statuses.append(_run([*argv, *_resume(resume, out)], out, kill))
+    final = _run([*argv, *_resume(resume, out)], out)
     bad = _parses(out)
     same = final == 0 and _results(name, out) == _results(name, root / f"{name}_full")
     return {
         "command": "fishmj " + " ".join(argv),
         "uninterrupted_s": round(full_s, 1),
-        "killed_at_s": killed_at,
+        "killed_after": kills_at,
         "kill_statuses": statuses,
         "final_status": final,
         "unparsable": bad,
@@ -137,12 +147,12 @@ def main() -> None:
     rng = random.Random(args.seed)
     with tempfile.TemporaryDirectory(prefix="fishmj_soak_") as tmp:
         rows = {n: soak(n, args.kills, rng, Path(tmp)) for n in args.only.split(",")}
-    print(f"{'command':<11} {'full s':>6}  kills at (s)                     same  files ok")
+    print(f"{'command':<11} {'full s':>6} {'killed':>6}  same  files ok")
     for name, r in rows.items():
-        at = ", ".join(f"{t:g}" for t in r["killed_at_s"])
+        hit = sum(s == -signal.SIGKILL for s in r["kill_statuses"])
         print(
-            f"{name:<11} {r['uninterrupted_s']:6.1f}  {at:<32} {r['same_results']!s:5} "
-            f"{not r['unparsable']}"
+            f"{name:<11} {r['uninterrupted_s']:6.1f} {hit:>3} of {len(r['kill_statuses'])}  "
+            f"{r['same_results']!s:5} {not r['unparsable']}"
         )
     machine = {"platform": platform.platform(), "cores": os.cpu_count()}
     print(json.dumps({"kills": args.kills, "seed": args.seed, "rows": rows, "machine": machine}))
