@@ -367,3 +367,21 @@ def test_a_full_disk_is_one_line(tmp_path, capsys, monkeypatch):
     path.write_text("tau_u,tau_r\n1,0\n")
     code, _, err = _cli(capsys, ["simulate", "--actions", str(path), "--out", tmp_path / "s.csv"])
     assert code == 1 and len(err) == 1 and "No space left" in err[0] and "s.csv" in err[0]
+
+
+def test_sysid_refuses_a_model_it_cannot_excite(tmp_path, capsys, monkeypatch):
+    """A fish MJCF with a near-singular yaw inertia goes unstable under the excitation: one
+    line naming the file, not MuJoCo's warning and a fit with m33 ~ 1e10."""
+    from fishmj.mjcf import MODELS_DIR
+
+    text = (MODELS_DIR / "fish.xml").read_text()
+    path = tmp_path / "singular.xml"
+    path.write_text(text.replace('diaginertia="1.6 1.6 3.029"', 'diaginertia="1.6 1.6 1e-9"'))
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT where it warns
+    code, _, err = _cli(capsys, ["sysid", str(path)])  # (a first line warns: no fluid medium)
+    assert code == 2 and "singular.xml" in err[-1] and "cannot be excited" in err[-1]
+    assert not any("Traceback" in line for line in err)
+
+
+def test_a_circles_switch_distance_is_named_as_written(capsys):
+    _refused(capsys, ["run", "fish/circle", "--task-arg", "switch_distance=-1"], "switch_distance=")

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from fishmj.cli.common import add_command, print_json
-from fishmj.errors import InputError
+from fishmj.errors import InputError, PlantUnstable
 from fishmj.params import PARAM_NAMES, TABLE1
 from fishmj.plants import PLANTS, Plant, make_plant
 from fishmj.sysid import collect, fit, prediction_rms
@@ -47,7 +47,15 @@ def _plant(target: str) -> Plant:
 
 
 def run(args) -> int:
-    transitions = collect(_plant(args.target), seed=check_seed("--seed", args.seed))
+    plant = _plant(args.target)
+    try:
+        transitions = collect(plant, seed=check_seed("--seed", args.seed))
+    except PlantUnstable as exc:  # the model file, not a knob, is what the user gave
+        raise InputError(
+            f"{args.target}: the model cannot be excited (sysid's thrusts and moments make it "
+            f"unstable: {str(exc).split('(MuJoCo: ')[-1].split(')')[0]}); check its masses "
+            "and inertias"
+        ) from None
     params = fit(transitions)
     rel = params.rel_err(TABLE1)
     rms = prediction_rms(transitions, params)

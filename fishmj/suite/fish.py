@@ -160,6 +160,7 @@ class Circle(TargetTask):
         d_max: float = D_MAX_COOPERATIVE,
         random=None,
     ):
+        check_positive("switch_distance", switch_distance)  # named as the user wrote it
         super().__init__(["leader"], [0], success_distance=switch_distance, random=random)
         radius = check_positive("radius", radius)
         if int(points) != points or points < 3:
