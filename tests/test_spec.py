@@ -30,6 +30,9 @@ PAPER_FOLLOWER = data_path("policies", "follower_np5_paper.npz")
         ("pddpg+np=5+predict", "follower", PDDPGController, {"policy": "follower_np5.npz"}),
         ("pddpg+predict=off", "leader", PDDPGController, {"predict": False}),
         (f"pddpg:{PAPER_FOLLOWER}+lead=0", "follower", PDDPGController, {"lead": 0}),
+        ("pddpg+paper", "follower", PDDPGController, {"policy": "follower_np5_paper.npz"}),
+        ("pddpg+paper", "leader", PDDPGController, {"policy": "leader_np5.npz"}),
+        ("pddpg+paper=off", "follower", PDDPGController, {"policy": "follower_np5.npz"}),
     ],
 )
 def test_good_specs_build_the_controller_with_their_options(text, role, cls, expect):
@@ -66,7 +69,10 @@ def test_canonical_text_round_trips(text, canonical):
     [
         ("mpc", "NAME one of los, nmpc, pddpg, selector"),
         ("", "NAME one of"),
-        ("pddpg+speed=1", "pddpg has no option 'speed' (its options: np, predict, lead, adapt)"),
+        (
+            "pddpg+speed=1",
+            "pddpg has no option 'speed' (its options: np, predict, paper, lead, adapt)",
+        ),
         ("nmpc+lead=0", "nmpc has no option 'lead' (its options: adapt)"),
         ("los+adapt", "los has no option 'adapt' (it takes none)"),
         ("los+predict", "los has no option 'predict'"),
@@ -81,6 +87,7 @@ def test_canonical_text_round_trips(text, canonical):
         ("pddpg+predict=maybe", "+predict expects on or off"),
         ("pddpg+lead=1+lead=2", "option 'lead' given twice"),
         ("pddpg:x.npz+np=5", "the policy is named twice"),
+        ("pddpg+np=5+paper", "the policy is named twice"),
     ],
 )
 def test_bad_specs_are_input_errors_naming_the_spec(text, needle):

@@ -54,6 +54,8 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
         "los,pddpg",
         "--policies",
         str(policies),
+        "--seeds",
+        "1",
         "--out",
         str(tmp_path),
         "--jobs",
@@ -77,6 +79,30 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
     lines = (tmp_path / "cells.jsonl").read_text().splitlines()
     assert len(lines) == 12  # nothing was run again
     assert [c.get("score") for c in again["cells"]] == [c.get("score") for c in out["cells"]]
+
+
+def test_robustness_tiny_grid_runs_the_new_knobs_and_the_headline(tmp_path, capsys):
+    """Drag, thrust and moment gain and asymmetric yaw damping each reach their cells' plant
+    (every condition its own plant, each scored differently from the calibrated one), and
+    the headline has each controller's mean, worst condition and drop from the twin."""
+    axes = "plant,drag,thrust_gain,moment_gain,yaw_asym"
+    args = ["robustness", "--quick", "--tasks", "fish/circle", "--axes", axes]
+    args += ["--controllers", "los", "--seeds", "1", "--out", str(tmp_path), "--jobs", "1"]
+    assert main([*args, "--json"]) == 0
+    out = _json(capsys)
+    knobs = {json.dumps([c["plant"], c["plant_kwargs"]], sort_keys=True) for c in out["cells"]}
+    assert out["n_cells"] == len(knobs) == 10 and out["n_errors"] == 0
+    for name in ("drag_scale", "thrust_gain", "moment_gain", "yaw_damping_asym"):
+        assert sum(name in k for k in knobs) == 2
+    scores = {c["score"] for c in out["cells"] if c["plant"] == "mujoco"}
+    assert len(scores) == 9  # the calibrated plant and 8 mismatches, all different
+    head = out["sensitivity"]["los"]
+    assert head["worst"] == min(
+        v["mean"] for k, v in head["conditions"].items() if k != "mujoco-exact"
+    )
+    assert head["drop"] == pytest.approx(
+        (head["exact"] - head["mean_mujoco_conditions"]) / head["exact"]
+    )
 
 
 @pytest.mark.parametrize(

@@ -19,16 +19,16 @@ def add_parser(sub) -> None:
     p = add_command(
         sub,
         "robustness",
-        "sim-to-sim study: pddpg, nmpc, los on mujoco-exact, "
+        "sim-to-sim study: the shipped controllers on mujoco-exact, "
         "mujoco and a grid of the mujoco plant's knobs; tables, heatmaps, JSON",
         run,
     )
     p.add_argument(
         "--controllers",
-        default="pddpg,nmpc,los",
-        help="controller specs; plain pddpg = every N_p policy of the policy folder without "
-        "(pddpg+np=N+predict=off) and, for N_p > 0, with the analytic prediction at test "
-        "time (pddpg+np=N+predict); " + grammar(),
+        default=",".join(robustness.CONTROLLERS),
+        help="controller specs; plain pddpg = the shipped leader and default follower, with "
+        "--policies every N_p policy of that folder without (pddpg+np=N+predict=off) and, for "
+        "N_p > 0, with the analytic prediction at test time (pddpg+np=N+predict); " + grammar(),
     )
     p.add_argument("--tasks", default=",".join(robustness.TASKS), help="DOMAIN/TASK list")
     p.add_argument(

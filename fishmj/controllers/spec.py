@@ -8,6 +8,7 @@ controller's row of :data:`OPTIONS` and sets one constructor argument. Examples:
     pddpg:runs/x/policy_s0_np5.npz  that policy file
     pddpg+lead=0                   distance lead 0 control periods
     pddpg+np=3+predict=off         {role}_np3.npz of the policy folder, no test-time prediction
+    pddpg+paper                    the shipped leader, the paper-faithful follower
     nmpc+adapt, pddpg+adapt        the model steps in the online estimate of the water current
     nmpc, los, selector
 
@@ -75,6 +76,16 @@ def np_policy(n: int, role: Role, policy_dir: Path | None) -> Path:
     return own if own.is_file() else folder / f"leader_np{n}.npz"
 
 
+def paper_policy(on: bool, role: Role, policy_dir: Path | None) -> Path:
+    """With ``on``, the shipped pair with the paper-faithful follower: ``follower_np5_paper.npz``
+    for a follower, ``leader_np5.npz`` for the leader, of ``policy_dir`` (None: the shipped
+    folder); off, the role's N_p = 5 policy there."""
+    from fishmj.controllers.pddpg import POLICY_DIR  # late: the PDDPG module loads slowly
+
+    paper = "_paper" if on and role == "follower" else ""
+    return (policy_dir or POLICY_DIR) / f"{role}_np5{paper}.npz"
+
+
 _ADAPT = "the model steps in the water current estimated online, off by default"
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
@@ -84,6 +95,13 @@ OPTIONS: dict[str, dict[str, Option]] = {
         ),
         "predict": Option(
             bool, "predict_at_test", "Sec. 3.1.4's test-time prediction, on by default"
+        ),
+        "paper": Option(
+            bool,
+            "policy",
+            "followers act with the paper-faithful follower_np5_paper.npz (the leader with "
+            "leader_np5.npz) of --policies or the shipped folder",
+            paper_policy,
         ),
         "lead": Option(float, "distance_lead", "the distance lead in control periods"),
         "adapt": Option(bool, "adapt", _ADAPT),

@@ -43,23 +43,9 @@ def default_time_limit(task: str) -> float:
     return float(_factory_defaults(task)["time_limit"])
 
 
-def shipped_policies() -> Path:
-    """The folder of the shipped PDDPG policies (imported late: torch loads slowly, and a
-    missing PDDPG module should fail its cells, not the study)."""
-    from fishmj.controllers.pddpg import POLICY_DIR
-
-    return POLICY_DIR
-
-
-def pddpg_variants(policy_dir: Path | None = None) -> list[int]:
-    """N_p values with a leader policy in ``policy_dir`` (None: the shipped ones), ascending.
-    A missing follower policy of the same N_p is stood in for by the leader's
-    (:func:`fishmj.controllers.spec.np_policy`)."""
-    if policy_dir is None:
-        try:
-            policy_dir = shipped_policies()
-        except ImportError:
-            return []
+def pddpg_variants(policy_dir: Path) -> list[int]:
+    """N_p values with a leader policy in ``policy_dir``, ascending. A missing follower policy
+    of the same N_p is stood in for by the leader's (:func:`fishmj.controllers.spec.np_policy`)."""
     found = {
         int(m.group(1))
         for p in policy_dir.glob("leader_np*.npz")
@@ -69,12 +55,13 @@ def pddpg_variants(policy_dir: Path | None = None) -> list[int]:
 
 
 def expand_controllers(specs: list[str], policy_dir: Path | None = None) -> list[str]:
-    """Controller specs with plain ``pddpg`` replaced, per shipped N_p, by
-    ``pddpg+np=N+predict=off`` and (N > 0) ``pddpg+np=N+predict`` (kept as ``pddpg`` when
-    none is shipped, so its cells record why)."""
+    """Controller specs with plain ``pddpg``, given a policy folder, replaced per N_p found
+    there by ``pddpg+np=N+predict=off`` and (N > 0) ``pddpg+np=N+predict`` (kept as ``pddpg``
+    when none is found, so its cells record why); without a folder plain ``pddpg`` is the
+    shipped leader and default follower."""
     out: list[str] = []
     for spec in specs:
-        variants = pddpg_variants(policy_dir) if spec == "pddpg" else []
+        variants = pddpg_variants(policy_dir) if spec == "pddpg" and policy_dir else []
         for n in variants:
             out += [f"pddpg+np={n}+predict=off"] + ([f"pddpg+np={n}+predict"] if n > 0 else [])
         if not variants:

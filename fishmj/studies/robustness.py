@@ -2,11 +2,19 @@
 
 Conditions: the zero-mismatch twin ``mujoco-exact``, the calibrated ``mujoco`` plant, and
 one-knob-family sweeps of the ``mujoco`` plant around it: mass x damping (a full 3 x 3 grid),
-a water current along +x, a first-order actuator lag, and Gaussian sensor noise of one std on
-every state component (SI units; the plant's noise RNG seeded by the cell's seed). The nominal
-value of each sweep is the calibrated plant itself (one cell, shared). Each condition runs every
-task x controller x seed; the question: does PDDPG's N_p prediction (its predictor the analytic
-model) help or hurt when that model is wrong?
+a water current along +x, a first-order actuator lag, Gaussian sensor noise of one std on
+every state component (SI units; the plant's noise RNG seeded by the cell's seed), quadratic
+drag, thrust and yaw-moment gain errors and asymmetric yaw damping (:class:`fishmj.mjcf.Knobs`).
+The nominal value of each sweep is the calibrated plant itself (one cell, shared). Each
+condition runs every task x controller x seed. Controllers by default are what ships
+(:data:`CONTROLLERS`): the shipped leader with the default follower (``pddpg``) and with the
+paper-faithful follower (``pddpg+paper``), NMPC, LOS, and the online current estimate
+(``+adapt``) of NMPC and PDDPG.
+
+Headline per controller (:func:`sensitivity`): the mean score on each distinct condition with a
+95% t-interval over seeds (each seed's mean over the tasks), the mean over the MuJoCo conditions
+(interval likewise), the worst condition, and the drops of both from the exact twin relative
+to it.
 """
 
 from __future__ import annotations
@@ -17,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
 from fishmj.controllers import parse_spec
 from fishmj.files import atomic_write_text
@@ -26,6 +35,7 @@ from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
 
 TASKS = ("fish/cruise", "fish/circle", "school/square")
+CONTROLLERS = ("pddpg", "pddpg+paper", "nmpc", "los", "nmpc+adapt", "pddpg+adapt")
 QUICK_TIME_LIMITS = {"fish/cruise": 20.0, "fish/circle": 20.0, "school/square": 25.0}
 FULL_GRID = {
     "mass": (0.7, 1.0, 1.3),
@@ -33,15 +43,34 @@ FULL_GRID = {
     "current": (0.0, 0.05, 0.1, 0.2),
     "lag": (0.0, 0.1, 0.2, 0.3),
     "noise": (0.0, 0.02, 0.05, 0.1),
+    "drag": (0.5, 0.75, 1.0, 1.5, 2.0),
+    "thrust_gain": (0.7, 0.85, 1.0, 1.15, 1.3),
+    "moment_gain": (0.7, 0.85, 1.0, 1.15, 1.3),
+    "yaw_asym": (-1.0, -0.5, 0.0, 0.5, 1.0),
 }
 QUICK_GRID = FULL_GRID | {
     "current": (0.0, 0.1, 0.2),
     "lag": (0.0, 0.15, 0.3),
     "noise": (0.0, 0.05, 0.1),
+    "drag": (0.5, 1.0, 2.0),
+    "thrust_gain": (0.7, 1.0, 1.3),
+    "moment_gain": (0.7, 1.0, 1.3),
+    "yaw_asym": (-1.0, 0.0, 1.0),
 }
-AXES = ("plant", "mass_damping", "current", "lag", "noise")
+# one-knob sweeps: axis -> (knob, its nominal value, label format, grid value -> knob value)
+SWEEPS = {
+    "current": ("current", 0.0, "current {:g} m/s", lambda c: [c, 0.0]),
+    "lag": ("tau_s", 0.0, "lag {:g} s", float),
+    "noise": ("noise_std", 0.0, "noise {:g}", float),
+    "drag": ("drag_scale", 1.0, "drag {:g}x", float),
+    "thrust_gain": ("thrust_gain", 1.0, "thrust gain {:g}", float),
+    "moment_gain": ("moment_gain", 1.0, "moment gain {:g}", float),
+    "yaw_asym": ("yaw_damping_asym", 0.0, "yaw damping asym {:+g}", float),
+}
+AXES = ("plant", "mass_damping", *SWEEPS)
 EXACT = "mujoco-exact"
-SEEDS = (1, 3)  # per cell: quick, full
+SEEDS = (3, 5)  # per cell: quick, full
+LEVEL = 0.95  # the intervals' confidence
 
 
 @dataclass
@@ -65,15 +94,11 @@ def conditions(grid: dict) -> list[Condition]:
         for d in grid["damping"]:
             knobs = ({"mass_scale": m} if m != 1 else {}) | ({"damping_scale": d} if d != 1 else {})
             out.append(Condition("mass_damping", f"mass {m:g} damping {d:g}", knobs=knobs))
-    out += [
-        Condition("current", f"current {c:g} m/s", knobs={"current": [c, 0.0]} if c else {})
-        for c in grid["current"]
-    ]
-    out += [Condition("lag", f"lag {t:g} s", knobs={"tau_s": t} if t else {}) for t in grid["lag"]]
-    out += [
-        Condition("noise", f"noise {s:g}", knobs={"noise_std": s} if s else {})
-        for s in grid["noise"]
-    ]
+    for axis, (knob, nominal, label, value) in SWEEPS.items():
+        out += [
+            Condition(axis, label.format(v), knobs={knob: value(v)} if v != nominal else {})
+            for v in grid[axis]
+        ]
     return out
 
 
@@ -176,11 +201,11 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
         ],
         "cells": [flat_row(r) for r in {r["key"]: r for r in records}.values()],
     }
-    report["sensitivity"] = sensitivity(report["table"])
+    report["sensitivity"] = sensitivity(labelled)
     report["n_p"] = n_p_effect(report["sensitivity"])
     report["findings"] = findings(report)
     report["files"] = {k: str(v) for k, v in figures(s, conds, means, out).items()}
-    report["tables"] = tables(s, conds, means)
+    report["tables"] = tables(s, conds, means) + [headline_table(report["sensitivity"])]
     atomic_write_text(
         out / "robustness.txt",
         "\n\n".join(report["tables"]) + "\n\n" + "\n".join(report["findings"]) + "\n",
@@ -252,32 +277,91 @@ def figures(s: Setup, conds: list[Condition], means: dict, out: Path) -> dict[st
     return files
 
 
-def _identity(row: dict) -> str:
-    """The plant a table row ran on (the nominal shows under several sweeps' labels)."""
-    return json.dumps([row["plant"], row["knobs"]], sort_keys=True)
+def _identity(plant: str, knobs: dict) -> str:
+    """The plant a condition runs (the nominal shows under several sweeps' labels)."""
+    return json.dumps([plant, knobs], sort_keys=True)
 
 
-def sensitivity(table: list[dict]) -> dict[str, dict]:
-    """Per controller, over tasks: mean score on the exact twin, on the calibrated plant, over
-    the distinct MuJoCo conditions, and the worst condition (by its mean over tasks)."""
-    by: dict[str, dict[str, dict[str, float]]] = {}
+def mean_ci(values: list[float], level: float = LEVEL) -> dict[str, float]:
+    """Mean of ``values`` with its two-sided t-interval (NaN bounds for fewer than two)."""
+    x = np.asarray(values, dtype=float)
+    if len(x) < 2:
+        mean = float(x[0]) if len(x) else float("nan")
+        return {"mean": mean, "ci_low": float("nan"), "ci_high": float("nan")}
+    mean = float(np.mean(x))
+    half = float(stats.t.ppf(0.5 + level / 2, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
+    return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half}
+
+
+def _drops(twin: dict[int, float], scores: dict[int, float]) -> dict[str, float]:
+    """The mean fall from the exact twin's score as a fraction of it, paired by seed (so the
+    seeds' own spread cancels), with its interval."""
+    return mean_ci([(twin[k] - v) / twin[k] for k, v in scores.items() if twin.get(k)])
+
+
+def sensitivity(labelled: list[dict]) -> dict[str, dict]:
+    """Per controller (see the module docstring): ``conditions`` (label -> mean and interval),
+    ``exact``, ``mujoco``, ``mean_mujoco_conditions`` (with ``ci``), ``worst_condition`` and
+    ``worst`` (with ``worst_ci``), and ``drop`` / ``worst_drop`` (with ``drop_ci`` /
+    ``worst_drop_ci``): their fall from the exact twin as a fraction of it, seed by seed.
+    A seed's score is its mean over the tasks; conditions over one plant count once (the
+    first label)."""
+    by: dict[str, dict[str, dict[int, list[float]]]] = {}
     labels: dict[str, str] = {}
-    for row in table:
-        ident = labels.setdefault(_identity(row), row["condition"])
-        by.setdefault(row["controller"], {}).setdefault(ident, {})[row["task"]] = row["score"]
+    for rec in labelled:
+        if rec["result"] is None:
+            continue
+        cond, cell = rec["condition"], rec["cell"]
+        label = labels.setdefault(_identity(cond.plant, cond.knobs), cond.label)
+        seeds = by.setdefault(cell["controller"], {}).setdefault(label, {})
+        seeds.setdefault(cell["seed"], []).append(rec["result"]["score"])
     out = {}
     for ctrl, conds in by.items():
-        mean = {label: float(np.mean(list(v.values()))) for label, v in conds.items()}
-        mujoco = {k: v for k, v in mean.items() if k != EXACT}
-        worst = min(mujoco, key=mujoco.get) if mujoco else None
+        per_seed = {c: {k: float(np.mean(v)) for k, v in s.items()} for c, s in conds.items()}
+        rows = {c: mean_ci(list(v.values())) for c, v in per_seed.items()}
+        mujoco = {c: v for c, v in per_seed.items() if c != EXACT}
+        seeds = sorted({k for v in mujoco.values() for k in v})
+        overall = {k: float(np.mean([v[k] for v in mujoco.values() if k in v])) for k in seeds}
+        worst = min(mujoco, key=lambda c: rows[c]["mean"]) if mujoco else None
+        twin = per_seed.get(EXACT, {})
+        mean, low = mean_ci(list(overall.values())), rows.get(worst, mean_ci([]))
+        drop, worst_drop = _drops(twin, overall), _drops(twin, mujoco.get(worst, {}))
         out[ctrl] = {
-            "exact": mean.get(EXACT, np.nan),
-            "mujoco": mean.get("mujoco", np.nan),
-            "mean_mujoco_conditions": float(np.mean(list(mujoco.values()))) if mujoco else np.nan,
+            "conditions": rows,
+            "exact": rows.get(EXACT, mean_ci([]))["mean"],
+            "mujoco": rows.get("mujoco", mean_ci([]))["mean"],
+            "mean_mujoco_conditions": mean["mean"],
+            "ci": [mean["ci_low"], mean["ci_high"]],
             "worst_condition": worst,
-            "worst": mujoco[worst] if worst else np.nan,
+            "worst": low["mean"],
+            "worst_ci": [low["ci_low"], low["ci_high"]],
+            "drop": drop["mean"],
+            "drop_ci": [drop["ci_low"], drop["ci_high"]],
+            "worst_drop": worst_drop["mean"],
+            "worst_drop_ci": [worst_drop["ci_low"], worst_drop["ci_high"]],
         }
     return out
+
+
+def _interval(value: float, ci: list[float], scale: float = 1.0, fmt: str = ".0f") -> str:
+    lo, hi = ci
+    return f"{_score(scale * value, fmt)} [{_score(scale * lo, fmt)}, {_score(scale * hi, fmt)}]"
+
+
+def headline_table(sens: dict[str, dict]) -> str:
+    """The headline per controller as text: exact twin, mean over the MuJoCo conditions and
+    worst condition, and their relative drops from the twin (with the intervals)."""
+    lines = [f"headline (mean over seeds, {LEVEL:.0%} t-intervals; drops paired by seed)"]
+    for ctrl, v in sens.items():
+        lines.append(
+            f"{ctrl:<14} exact {_score(v['exact'])}  "
+            f"mean {_interval(v['mean_mujoco_conditions'], v['ci'])} "
+            f"drop {_interval(v['drop'], v['drop_ci'], 100, '.1f')}%  "
+            f"worst {_interval(v['worst'], v['worst_ci'])} "
+            f"drop {_interval(v['worst_drop'], v['worst_drop_ci'], 100, '.1f')}% "
+            f"({v['worst_condition']})"
+        )
+    return "\n".join(lines)
 
 
 def n_p_effect(sens: dict[str, dict]) -> list[dict]:
@@ -315,7 +399,9 @@ def findings(report: dict) -> list[str]:
     if scored:
         best = max(scored, key=lambda c: sens[c]["mean_mujoco_conditions"])
         worst = min(scored, key=lambda c: sens[c]["worst"])
-        n_conditions = len({_identity(r) for r in report["table"] if r["plant"] != EXACT})
+        n_conditions = len(
+            {_identity(r["plant"], r["knobs"]) for r in report["table"] if r["plant"] != EXACT}
+        )
         b = sens[best]
         change = _score(b["mean_mujoco_conditions"] - b["exact"], "+.0f")
         second = (
@@ -343,7 +429,12 @@ def findings(report: dict) -> list[str]:
             f"Only one PDDPG policy ran (N_p={rows[0]['n_p']}, mean "
             f"{rows[0]['mean_mujoco_conditions']:.0f} under mismatch): no N_p comparison."
         )
-    else:
-        why = next((e for c, e in errors.items() if c.startswith("pddpg")), "not requested")
+    elif any(c.startswith("pddpg") for c in errors):
+        why = next(e for c, e in errors.items() if c.startswith("pddpg"))
         third = f"PDDPG did not run ({why}), so the N_p question stays open."
+    else:
+        third = (
+            "No N_p variants ran (plain pddpg is the shipped policies; --policies DIR runs "
+            "every N_p policy of DIR with and without test-time prediction)."
+        )
     return [first, second, third]
