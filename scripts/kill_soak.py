@@ -1,7 +1,7 @@
 """SIGKILL soak: kill fishmj eval, robustness and train at random moments, rerun, compare.
 
 For each command: one uninterrupted run, then a run that is SIGKILLed ``--kills`` times, each
-time a random 0-0.5 s after it has written 1-3 more records (cells or log rows), so every kill
+time a random 0-0.3 s after it has written 1-2 more records (cells or log rows), so every kill
 lands mid-run at a random place (each rerun resumes: the same command for the studies,
 ``--resume`` for training), and finally run to its end. Passes
 when every file the killed run left parses and its results equal the uninterrupted run's
@@ -29,12 +29,12 @@ from pathlib import Path
 import numpy as np
 
 FISHMJ = str(Path(sys.executable).parent / "fishmj")
-STUDY = ["--tasks", "fish/cruise,school/follow", "--seeds", "2", "--jobs", "2"]
+STUDY = ["--tasks", "fish/cruise,school/follow", "--seeds", "3", "--jobs", "2"]
 COMMANDS = {
     "eval": (["eval", *STUDY, "--controllers", "los,nmpc"], []),
     "robustness": (["robustness", *STUDY, "--controllers", "los", "--axes", "plant,lag"], []),
     "train": (
-        ["train", "--episodes", "8", "--hidden", "64,48", "--learning-starts", "50"]
+        ["train", "--episodes", "12", "--hidden", "64,48", "--learning-starts", "50"]
         + ["--task-arg", "time_limit=5", "--plant", "analytic", "--checkpoint-every", "1"]
         + ["--no-progress"],
         ["--resume"],
@@ -120,7 +120,7 @@ def soak(name: str, kills: int, rng: random.Random, root: Path) -> dict:
     records = out / ("log.csv" if name == "train" else "cells.jsonl")
     kills_at, statuses = [], []
     for _ in range(kills):
-        kill = (records, rng.randint(1, 3), rng.uniform(0.0, 0.5))
+        kill = (records, rng.randint(1, 2), rng.uniform(0.0, 0.3))
         kills_at.append(f"+{kill[1]} rec +{kill[2]:.2f} s")
         statuses.append(_run([*argv, *_resume(resume, out)], out, kill))
     final = _run([*argv, *_resume(resume, out)], out)
