@@ -23,7 +23,9 @@ def test_reproduce_quick_analytic(tmp_path, capsys):
             f = r[f"square_{form}"][c]["followers"][0]
             assert f["controller"] == c and f["phi_rmse_deg"] >= f["phi_mae_deg"] > 0
     report = (out / "report.md").read_text()
-    assert "| circle steady following distance (m) | 0.32 |" in report
+    assert "## Circle (Figs 7-8)" in report and "## Square school (Figs 9-11), eq (1) as" in report
+    circle = [ln for ln in report.splitlines() if ln.startswith("| steady following distance")]
+    assert circle and circle[0].endswith("| 0.32 |")
     figs = [line.split("(")[1].rstrip(")") for line in report.splitlines() if line.startswith("![")]
     assert {"fig3.png", "fig4.png", "fig5_fixpoint_analytic.png"} <= set(figs)
     assert all((out / f).stat().st_size > 10_000 for f in figs)

@@ -10,7 +10,7 @@ paper's, ``fishmj.studies.protocol``) and draw their Fig. 3 in ``OUT/protocol/``
 
 from __future__ import annotations
 
-import platform
+import os
 import sys
 import time
 from pathlib import Path
@@ -58,6 +58,26 @@ def add_parser(sub) -> None:
         help="cap every evaluation episode at this many seconds (default: each task's own); "
         "a smoke test's budget: the square's metrics need >= 20 s",
     )
+    p.add_argument(
+        "--render",
+        metavar="METRICS_JSON",
+        default=None,
+        help="run nothing: render an earlier run's metrics.json (e.g. docs/results.json) as "
+        "the results Markdown (stdout, or --docs, --readme)",
+    )
+    p.add_argument(
+        "--docs",
+        metavar="DIR",
+        default=None,
+        help="also write DIR/results.json (the metrics) and DIR/results.md (one table per "
+        "experiment, the paper beside)",
+    )
+    p.add_argument(
+        "--readme",
+        metavar="FILE",
+        default=None,
+        help="replace the generated results table in FILE (README.md) with this run's",
+    )
     p.add_argument("--json", action="store_true", help="last stdout line: one JSON object")
 
 
@@ -76,10 +96,51 @@ def _training_curves(args, out: Path) -> tuple[dict, list[str]]:
     return sweep.summarise(curves), sweep.plot(curves, out, fig3_np=_P["np_default"])
 
 
+def publish(results: dict, docs: str | None, readme: str | None) -> str:
+    """Write ``docs``/results.json and results.md and README's table where asked; the
+    results Markdown."""
+    from fishmj.reproduce import report
+
+    text = report.results_markdown(results)
+    if docs is not None:
+        folder = check_output_dir("--docs", docs)
+        atomic_write_text(folder / "results.json", dumps(results, indent=1, default=float) + "\n")
+        atomic_write_text(folder / "results.md", text)
+        print(f"results: {folder / 'results.md'}", file=sys.stderr)
+    if readme is not None:
+        path = Path(readme)
+        try:
+            old = path.read_text()
+            new = report.replace_readme_table(old, report.readme_table(results))
+        except (OSError, ValueError) as e:
+            raise InputError(f"--readme {readme}: {e}") from e
+        atomic_write_text(path, new)
+    return text
+
+
+def _render(args) -> int:
+    import json
+
+    path = Path(args.render)
+    try:
+        results = json.loads(path.read_text())
+        text = publish(results, args.docs, args.readme)
+    except (OSError, json.JSONDecodeError, KeyError, TypeError) as e:
+        raise InputError(
+            f"--render {args.render}: not a fishmj reproduce metrics file ({e})"
+        ) from e
+    if args.docs is None and args.readme is None:
+        print(text, end="")
+    return 0
+
+
 def run(args) -> int:
     from fishmj.reproduce import experiments, figures
-    from fishmj.reproduce.report import write_report
+    from fishmj.reproduce.report import machine, write_report
     from fishmj.studies import protocol
+
+    if args.render is not None:
+        return _render(args)
 
     plants = args.plants.split(",")
     for p in plants:
@@ -92,6 +153,7 @@ def run(args) -> int:
         else check_number("--time-limit", args.time_limit, 0.0, True)
     )
     out = check_output_dir("--out", args.out)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     t0 = time.perf_counter()
     training, figs = _training_curves(args, out)
     protocol_logs = sorted(PROTOCOL_DIR.glob("log*.csv"))
@@ -124,16 +186,17 @@ def run(args) -> int:
     results = {
         "command": f"fishmj reproduce{' --quick' if args.quick else ''} --plants {args.plants} "
         f"--seed {args.seed}" + ("" if cap is None else f" --time-limit {cap:g}"),
-        "machine": f"{platform.node() or 'host'} ({platform.machine()}, {platform.platform()})",
+        "machine": machine(),
+        "load": load,
+        "seed": args.seed,
         "plants": plants,
         "n_ps": [n for n in n_ps if str(n) in by_plant[plants[0]]["fix_point"]],
         "training": training,
         "protocol": protocol_run,
         "by_plant": by_plant,
         "paper": paper()["results"],
-        "wall_s": time.perf_counter() - t0,
     }
-    notes = [
+    results["notes"] = [
         "Fix-point (Figs 5-6): fish/cruise_paper, start (2, 2), yaw -100 deg, target (6, 6); the "
         "paper prints only the start yaw. One leader policy per N_p from policies/.",
         "Circle (Figs 7-8): fish/circle, centre (4, 4), r = 2 m, 200 points, switch 0.3 m; start "
@@ -155,9 +218,13 @@ def run(args) -> int:
             else f"re-trained here, {args.episodes} episodes/run."
         ),
     ]
+    if results["protocol"]:
+        results["protocol"] = {k: v for k, v in results["protocol"].items() if k != "figures"}
+    results["wall_s"] = time.perf_counter() - t0
     atomic_write_text(out / "metrics.json", dumps(results, indent=1, default=float))
-    report = write_report(results, figs, out, notes)
+    report = write_report(results, figs, out)
     print(f"report: {report}", file=sys.stderr)
+    publish(results, args.docs, args.readme)
     if args.json:
         print_json(results)
     else:
