@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 
 import mujoco
 import numpy as np
+from machine import machine_info
 
 from fishmj.plants import make_plant
 
@@ -120,13 +119,7 @@ def main() -> None:
                 "max_wake_ratio_8_fish": wake_8,
                 "goal_wake_ratio_8_fish": 2.0,
                 "wake_goal_met": wake_8 <= 2.0,
-                "machine": {
-                    "platform": platform.platform(),
-                    "python": platform.python_version(),
-                    "cpu_count": os.cpu_count(),
-                    "processor": platform.processor(),
-                    "mujoco": mujoco.__version__,
-                },
+                "machine": machine_info("mujoco", "numpy"),
             }
         )
     )
