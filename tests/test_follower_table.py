@@ -29,11 +29,11 @@ def test_one_cell_two_followers():
         assert 0 < c["phi_mae_deg"] <= c["phi_rmse_deg"] < 180 and 0 < c["mean_distance_m"] < 3
         assert len(c["phi_rmse_deg_per_run"]) == 2  # the layout's two followers
     los, pddpg = out["cells"]
-    expected = los["phi_rmse_deg"] < pddpg["phi_rmse_deg"] and los["mean_distance_m"] <= 0.6
-    assert out["wins"] == [
-        {"layout": "square", "plant": "analytic", "eq1_form": "printed", "win": expected}
-    ]
-    assert out["cells_won"] == int(expected) and out["cells_total"] == 1
+    lowest, close = los["phi_rmse_deg"] < pddpg["phi_rmse_deg"], los["mean_distance_m"] <= 0.6
+    cell = {"layout": "square", "plant": "analytic", "eq1_form": "printed"}
+    assert out["wins"] == [cell | {"win": lowest and close, "lowest_rmse": lowest, "close": close}]
+    assert out["cells_won"] == int(lowest and close) and out["cells_total"] == 1
+    assert (out["cells_lowest_rmse"], out["cells_close"]) == (int(lowest), int(close))
 
 
 def test_command_prints_a_table_and_json(capsys):
