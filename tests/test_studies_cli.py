@@ -86,7 +86,7 @@ def test_robustness_tiny_grid_runs_the_new_knobs_and_the_headline(tmp_path, caps
     (every condition its own plant, each scored differently from the calibrated one), and
     the headline has each controller's mean, worst condition and drop from the twin."""
     axes = "plant,drag,thrust_gain,moment_gain,yaw_asym"
-    args = ["robustness", "--quick", "--tasks", "fish/circle", "--axes", axes]
+    args = ["robustness", "--quick", "--tasks", "fish/cruise", "--axes", axes]
     args += ["--controllers", "los", "--seeds", "1", "--out", str(tmp_path), "--jobs", "1"]
     assert main([*args, "--json"]) == 0
     out = _json(capsys)
