@@ -118,7 +118,7 @@ def test_update_equals_autograd_update(bf16):
     and torch.optim.Adam's numbers: after 10 updates of K = 2 slots the weights agree with an
     autograd + autocast run."""
     torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0, 1], lr=1e-3, bf16=bf16)
+    cfg = TrainConfig(seeds=[0, 1], lr=1e-3, bf16=bf16, hidden=(64, 48))
     ours, ref = (DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds]) for _ in "ab")
     ref.actor_opt = torch.optim.Adam(ref.actor, lr=cfg.lr, fused=True)  # torch's own Adam
     ref.critic_opt = torch.optim.Adam(ref.critic, lr=cfg.lr, fused=True)
