@@ -7,19 +7,14 @@ import platform
 import sys
 from importlib import metadata
 
+from fishmj.machine import cpu_name
+
 
 def machine_info(*packages: str) -> dict:
     """Platform, CPU, core count, Python and the versions of ``packages``."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            names = [ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")]
-        cpu = names[0] if names else cpu
-    except OSError:
-        pass
     info = {
         "platform": platform.platform(),
-        "cpu": cpu,
+        "cpu": cpu_name(),
         "cores": os.cpu_count(),
         "python": sys.version.split()[0],
     }

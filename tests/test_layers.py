@@ -25,6 +25,7 @@ LAYERS: dict[str, tuple[str, ...]] = {
         "fishmj.files",
         "fishmj.geometry",
         "fishmj.jsonio",
+        "fishmj.machine",
         "fishmj.metrics",
         "fishmj.paper",
         "fishmj.params",

@@ -135,8 +135,9 @@ def _render(args) -> int:
 
 
 def run(args) -> int:
+    from fishmj.machine import describe
     from fishmj.reproduce import experiments, figures
-    from fishmj.reproduce.report import machine, write_report
+    from fishmj.reproduce.report import write_report
     from fishmj.studies import protocol
 
     if args.render is not None:
@@ -186,7 +187,7 @@ def run(args) -> int:
     results = {
         "command": f"fishmj reproduce{' --quick' if args.quick else ''} --plants {args.plants} "
         f"--seed {args.seed}" + ("" if cap is None else f" --time-limit {cap:g}"),
-        "machine": machine(),
+        "machine": describe(),
         "load": load,
         "seed": args.seed,
         "plants": plants,

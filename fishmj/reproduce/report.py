@@ -10,8 +10,6 @@ README.md``) and a test compares them.
 from __future__ import annotations
 
 import math
-import os
-import platform
 import re
 from pathlib import Path
 
@@ -30,21 +28,6 @@ CONTROLLER_NAMES = {
 }
 # the paper's controller whose number stands beside ours (both PDDPG followers: PDDPG)
 PAPER_OF = {"pddpg": "pddpg", "pddpg_paper": "pddpg", "nmpc": "nmpc"}
-
-
-def machine() -> str:
-    """This machine in one phrase: CPU model, core count, OS, Python."""
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            names = [ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")]
-        cpu = names[0] if names else cpu
-    except OSError:
-        pass
-    return (
-        f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}, "
-        f"Python {platform.python_version()}"
-    )
 
 
 def _fmt(v, digits: int = 2) -> str:
