@@ -3,12 +3,13 @@
 import math
 
 import numpy as np
+import pytest
 import torch
 
 from fishmj.controllers.pddpg.observation import observe, observe_as, to_torques
 from fishmj.dynamics import rk4_step
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import FixPointEnv, draw_episode
+from fishmj.pddpg.env import SuiteBatch, episode_rng
 
 
 def test_normalisation_and_reward_by_hand():
@@ -16,7 +17,7 @@ def test_normalisation_and_reward_by_hand():
     state = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     obs = observe(state, np.array([4.0, 5.0]), d_max=10.0)
     assert np.allclose(obs, [10 * 5 / 10, 20 * math.atan2(4, 3) / (2 * math.pi)])
-    env = FixPointEnv(TrainConfig(nps=[0], plant="analytic"), [torch.Generator().manual_seed(0)])
+    env = SuiteBatch(TrainConfig(nps=[0], plant="analytic"), [torch.Generator().manual_seed(0)])
     env.plants[0].reset(state)
     env.targets[0], env.d_max[0] = [4.0, 5.0], 10.0
     tr = env.step(np.array([[0.5, -0.25]]))
@@ -36,8 +37,8 @@ def test_bilateral_thrust_correction():
     assert TrainConfig().thrust_half_range == 3.0
 
 
-def _env_at(r0: float, n_p: int, **cfg) -> tuple[FixPointEnv, np.ndarray]:
-    env = FixPointEnv(
+def _env_at(r0: float, n_p: int, **cfg) -> tuple[SuiteBatch, np.ndarray]:
+    env = SuiteBatch(
         TrainConfig(nps=[n_p], plant="analytic", **cfg), [torch.Generator().manual_seed(1)]
     )
     state = np.array([2.0, 3.0, 0.3, 0.2, 0.01, r0])
@@ -101,7 +102,7 @@ def test_success_is_terminal_and_leaving_the_pool_is_not():
 
 
 def test_station_keeping_option_does_not_end_at_the_target():
-    env = FixPointEnv(
+    env = SuiteBatch(
         TrainConfig(nps=[5], plant="analytic", task_kwargs={"terminate_on_success": False}),
         [torch.Generator().manual_seed(1)],
     )
@@ -131,25 +132,41 @@ def test_target_velocity_observation_by_hand():
 
 def test_static_targets_draw_no_extra_random_numbers():
     g1, g2 = torch.Generator().manual_seed(5), torch.Generator().manual_seed(5)
-    FixPointEnv(TrainConfig(plant="analytic"), [g1])
-    draw_episode(TrainConfig(), g2)
+    SuiteBatch(TrainConfig(plant="analytic"), [g1])
+    episode_rng(g2)  # an episode takes one draw of the slot's generator, to seed its own
     assert torch.rand(1, generator=g1).item() == torch.rand(1, generator=g2).item()
 
 
-def test_each_plant_state_is_observed_once():
-    """A training step observes each slot's plant once, after its step (the first observation
-    once more): the action is chosen on the observation its transition stores; a plant moved
-    from outside is observed anew."""
+@pytest.mark.parametrize("plant", ["analytic", "mujoco"])
+def test_a_training_episode_is_the_suite_episode_of_its_seed(plant):
+    """Train on the suite: slot k's episode is fish/cruise's own, drawn from the same seed:
+    the same start and target as a plain suite environment reseeded alike, and the fish it
+    swims is that environment's plant."""
+    from fishmj import suite
+
+    batch = SuiteBatch(TrainConfig(plant=plant), [torch.Generator().manual_seed(3)])
+    env = suite.load("fish", "cruise", task_kwargs={"plant": plant})
+    env.task.reseed(episode_rng(torch.Generator().manual_seed(3)))
+    env.reset()
+    np.testing.assert_array_equal(batch.plants[0].state, env.physics.fish_states())
+    np.testing.assert_array_equal(batch.targets[0], env.task.targets(env.physics)[0])
+    assert batch.plants[0] is batch.envs[0].physics.plant
+
+
+def test_the_action_is_chosen_on_the_observation_its_transition_stores():
+    """A noisy plant reads the same within a control period (noise is drawn once a period), so
+    the observation a step's action was chosen on is the one its transition stores; a plant
+    moved from outside is observed anew."""
     gens = [torch.Generator().manual_seed(s) for s in (0, 1)]
-    env = FixPointEnv(TrainConfig(seeds=[0, 1], plant="mujoco"), gens)
-    calls = []
+    cfg = TrainConfig(seeds=[0, 1], plant="mujoco", task_kwargs={"time_limit": 5.0})
+    env = SuiteBatch(cfg, gens)
     for plant in env.plants:
-        observe = plant.observe
-        plant.observe = lambda observe=observe: calls.append(1) or observe()
-    for step in range(1, 4):
+        plant.noise_std[:], plant._noisy = 0.02, True
+    for _ in range(3):
         obs = env.obs()
         tr = env.step(np.zeros((2, 2)))
         assert np.array_equal(tr["obs"], obs)
-        assert len(calls) == 2 + 2 * step
+        assert np.array_equal(env.obs(), env.obs())
     env.plants[0].reset(np.array([4.0, 4.0, 0.0, 0.0, 0.0, 0.0]))
-    assert np.array_equal(env.states()[0, :2], [4.0, 4.0])
+    assert np.array_equal(env.states()[0], env.plants[0].observe()[0])
+    assert np.allclose(env.states()[0, :2], [4.0, 4.0], atol=0.1)

@@ -1,7 +1,14 @@
-"""The fix-point training environment of K slots (one single-fish plant per slot).
+"""The trainer's episodes: K slots stepped in lockstep, with Algorithm 1's rules.
 
-An episode is ``fish/cruise``'s (the training task; the paper does not print it; its arguments
-are ``fishmj.pddpg.tasks.CruiseEpisodes``): start pose x, y uniform in [1, 7] m, yaw uniform in
+:class:`LockstepEpisodes` holds the rules every training task shares (observations, the
+predictive buffer, eq (10)'s rewards, Done, checkpoints) over one single-fish plant per slot.
+:class:`SuiteBatch` plays a suite task: the fix-point episodes *are* ``fish/cruise``
+environments of ``fishmj.suite`` (a batched view, as ``fishmj.gym`` is a view), each episode
+drawn by the suite task itself from a numpy Generator seeded from the slot's torch generator,
+the fish stepped through ``env.step``.
+
+``fish/cruise`` (the training task; the paper does not print it; its arguments are
+``fishmj.pddpg.tasks.CruiseEpisodes``): start pose x, y uniform in [1, 7] m, yaw uniform in
 [-pi, pi), at rest; target uniform in the same square at least ``min_distance`` (1 m) away;
 ``time_limit`` (30 s: 300 control periods of 0.1 s). Done (success) when d_sg <
 ``success_distance`` (0.3 m): the episode ends and the transition is terminal (with
@@ -10,8 +17,12 @@ the target). Leaving the 8 m square pool also ends the episode, but as a *trunca
 critic bootstraps through it), so that with eq (10)'s all-negative rewards escaping the pool can
 never look better than reaching the target; so does the step limit.
 
-The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`FixPointEnv.step`: after
-acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
+Algorithm 1's rules stay the trainer's: it counts the episode's steps itself, and its Done
+(success on the observed state) decides what is terminal; the suite's own termination (leaving
+the pool) ends the episode as a truncation.
+
+The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`LockstepEpisodes.step`:
+after acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
 taken symmetric) and N_p > 0, the stored next state is the analytic prediction N_p steps from the
 plant's full state s_t (the one a_t was chosen in) with a_t held, normalised with the episode's
 d_max, towards the target of the real step (``predict_target="hold"``) or that target moved on
@@ -32,8 +43,8 @@ from fishmj.controllers.pddpg.observation import observe_as, predict, predicted_
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import POOL_SIZE
 from fishmj.pddpg.config import YAW_RATE_THRESHOLD_DEG_S, TrainConfig
-from fishmj.plants import make_plant
-from fishmj.suite.fish import sample_fixpoint
+from fishmj.plants import Plant, make_plant
+from fishmj.suite import load_name
 
 
 def episode_rng(gen: torch.Generator) -> np.random.Generator:
@@ -42,14 +53,10 @@ def episode_rng(gen: torch.Generator) -> np.random.Generator:
     return np.random.default_rng(int(torch.randint(2**62, (1,), generator=gen).item()))
 
 
-def draw_episode(cfg: TrainConfig, gen: torch.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """A fix-point episode: start state (6,) at rest and target (2,), drawn by the suite's
-    ``fish/cruise`` sampler (one source for the task) from ``gen``."""
-    return sample_fixpoint(episode_rng(gen), min_target_distance=cfg.episode_task.min_distance)
-
-
-class FixPointEnv:
-    """K independent fix-point episodes stepped in lockstep; slot k draws only from ``gens[k]``."""
+class LockstepEpisodes:
+    """K independent episodes stepped in lockstep, one plant per slot; slot k draws only from
+    ``gens[k]``. Subclasses draw the episodes (:meth:`reset_slot`) and may step the plants
+    their own way (:meth:`_apply`)."""
 
     def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):
         self.cfg = cfg
@@ -57,7 +64,7 @@ class FixPointEnv:
         self.gens = generators
         self.nps = [n for _, n in cfg.slots]
         self.k = len(self.nps)
-        self.plants = [make_plant(cfg.plant, n_fish=1) for _ in range(self.k)]
+        self.plants = self._make_plants()
         self.targets = np.zeros((self.k, 2))
         self.target_vel = np.zeros((self.k, 2))  # static targets (follow episodes: their own)
         self.d_max = np.ones(self.k)
@@ -67,14 +74,19 @@ class FixPointEnv:
         for k in range(self.k):
             self.reset_slot(k)
 
+    def _make_plants(self) -> list[Plant]:
+        return [make_plant(self.cfg.plant, n_fish=1) for _ in range(self.k)]
+
     def reset_slot(self, k: int) -> None:
-        """Start a new episode in slot k (see :func:`draw_episode`)."""
-        start, target = draw_episode(self.cfg, self.gens[k])
-        self.plants[k].reset(start)
-        self.targets[k] = target
-        held = self.cfg.d_max
-        self.d_max[k] = held if held is not None else d_max_from_start(start[:2], target)
-        self.t[k] = 0
+        """Start a new episode in slot k."""
+        raise NotImplementedError
+
+    def _apply(self, net_action: np.ndarray, torques: np.ndarray) -> np.ndarray:
+        """Step every slot's plant one control period; which slots' episodes the simulation
+        itself ended (K,) bool (none here)."""
+        for plant, tau in zip(self.plants, torques):
+            plant.step(tau[None])
+        return np.zeros(self.k, dtype=bool)
 
     def states(self) -> np.ndarray:
         """Observed full states of the agents (K, 6): each plant state is observed once, so the
@@ -102,8 +114,7 @@ class FixPointEnv:
         s_t = self.states()
         obs = self._observe(s_t)
         torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
-        for plant, tau in zip(self.plants, torques):
-            plant.step(tau[None])
+        simulation_ended = self._apply(np.asarray(net_action, float), torques)
         s_next = self.states()
         self.t += 1
         self._advance_targets()
@@ -111,7 +122,7 @@ class FixPointEnv:
         success = d_sg < task.success_distance
         terminal = success & task.terminate_on_success
         outside = np.any((s_next[:, :2] < 0.0) | (s_next[:, :2] > POOL_SIZE), axis=1)
-        ended = terminal | outside | (self.t >= task.steps)
+        ended = terminal | outside | (self.t >= task.steps) | simulation_ended
         predicted = (
             (np.abs(s_next[:, 5]) > self.yaw_threshold)
             & (np.array(self.nps) > 0)
@@ -168,3 +179,39 @@ class FixPointEnv:
         self.target_vel = np.zeros((self.k, 2)) if vel is None else vel.numpy().copy()
         self.d_max = sd["env.d_max"].numpy().copy()
         self.t = sd["env.t"].numpy().copy()
+
+
+class SuiteBatch(LockstepEpisodes):
+    """The fix-point episodes as K ``fish/cruise`` environments of the suite (see the module
+    docstring): each slot's plant is its environment's, each episode the task's own draw."""
+
+    def _make_plants(self) -> list[Plant]:
+        task, c = self.cfg.episode_task, self.cfg
+        kwargs = {
+            "plant": c.plant,
+            "role": c.role,
+            "min_distance": task.min_distance,
+            "success_distance": task.success_distance,
+            "terminate_on_success": False,  # Done is Algorithm 1's rule, the trainer's
+            "time_limit": math.inf,  # the trainer counts the episode's steps
+        }
+        self.envs = [load_name(c.task, task_kwargs=kwargs) for _ in range(self.k)]
+        return [env.physics.plant for env in self.envs]
+
+    def reset_slot(self, k: int) -> None:
+        """A new episode of slot k: the suite task draws its start and target from a numpy
+        Generator seeded by the slot's torch generator (its only RNG state)."""
+        env = self.envs[k]
+        env.task.reseed(episode_rng(self.gens[k]))
+        env.reset()
+        start = env.physics.fish_states()[0]
+        self.targets[k] = env.task.targets(env.physics)[0]
+        held = self.cfg.d_max
+        self.d_max[k] = held if held is not None else d_max_from_start(start[:2], self.targets[k])
+        self.t[k] = 0
+
+    def _apply(self, net_action: np.ndarray, torques: np.ndarray) -> np.ndarray:
+        """``env.step`` with the network's action (the suite maps [-1, 1] to the role's
+        range as Sec. 3.1.2's correction does); the suite ends an episode when the fish
+        leaves the pool."""
+        return np.array([env.step(a).last() for env, a in zip(self.envs, net_action)])

@@ -9,7 +9,8 @@ leader is the analytic model (eqs 2-7, one RK4 control period per step) driven b
 drawn from ``leader_thrust_scale``; after every plant step of the follower the leader steps too
 and the follower's target becomes eq (1) at the leader's new pose. There is no end at success
 by default (station keeping to the time limit); leaving the pool truncates as in fix-point
-episodes. Everything else -- the predictive buffer, rewards, d_max -- is :class:`FixPointEnv`'s.
+episodes. Everything else -- the predictive buffer, rewards, d_max -- is
+:class:`~fishmj.pddpg.env.LockstepEpisodes`'.
 """
 
 from __future__ import annotations
@@ -23,12 +24,12 @@ from fishmj.controllers.pddpg.observation import TargetVelocity
 from fishmj.dynamics import rk4_step
 from fishmj.geometry import follower_targets
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import FixPointEnv
+from fishmj.pddpg.env import LockstepEpisodes
 from fishmj.suite.common import WaypointTracker
 from fishmj.suite.missions import random_mission
 
 
-class FollowEnv(FixPointEnv):
+class FollowEnv(LockstepEpisodes):
     """K follow episodes stepped in lockstep (see the module docstring)."""
 
     def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):

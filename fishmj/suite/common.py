@@ -134,6 +134,11 @@ class TargetTask(base.Task):
         self._phi_norm_now = np.zeros(len(self.controlled))
         self.step_limit: int | None = None  # control steps per episode, set by the environment
 
+    def reseed(self, random) -> None:
+        """Draw the next episodes from ``random`` (a numpy Generator or RandomState): the
+        trainer's batched view gives each episode one seeded from its slot's generator."""
+        self._random = random
+
     # ----- subclass hooks -------------------------------------------------------------
     def _start_states(self) -> np.ndarray:
         raise NotImplementedError
