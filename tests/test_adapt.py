@@ -22,6 +22,14 @@ ACTION = np.array([5.0, 1.0])
 CURRENT = (0.2, -0.1)
 
 
+@pytest.fixture(autouse=True)
+def _no_gcc(monkeypatch):
+    """The adapted OCP has its own C code; compiling it takes ~60 s of gcc on these cores, so
+    the tests here run it in CasADi's virtual machine (tests/test_nmpc.py covers the compiled
+    path of the default OCP)."""
+    monkeypatch.setenv("FISHMJ_COMPILE", "0")
+
+
 def ground_ode(current):
     """The fish in a current written the other way round: ground velocities throughout, the
     water's terms added to eqs (5)-(7) (an independent reference of the module's formulation)."""
@@ -124,7 +132,6 @@ def test_adapt_is_an_option_of_nmpc_and_pddpg_only():
 
 @pytest.mark.parametrize("spec", ["nmpc+adapt", "pddpg+adapt"])
 def test_adapt_runs_through_the_cli(spec, capsys, monkeypatch):
-    monkeypatch.setenv("FISHMJ_COMPILE", "0")  # no gcc in a fast test: CasADi's VM
     argv = ["run", "school/square", "--controller", spec, "--plant", "mujoco"]
     argv += ["--plant-arg", "current=0.2,0", "--task-arg", "time_limit=3", "--json"]
     assert main(argv) == 0
@@ -133,7 +140,6 @@ def test_adapt_runs_through_the_cli(spec, capsys, monkeypatch):
 
 
 def test_currents_study_tables_every_condition(tmp_path, capsys, monkeypatch):
-    monkeypatch.setenv("FISHMJ_COMPILE", "0")
     argv = ["currents", "--controllers", "los,nmpc+adapt", "--seeds", "1", "--time-limit", "1"]
     assert main([*argv, "--jobs", "1", "--out", str(tmp_path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out.splitlines()[-1])
