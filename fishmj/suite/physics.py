@@ -23,7 +23,6 @@ from dm_control.mujoco import wrapper
 from fishmj import mjcf
 from fishmj.errors import InputError
 from fishmj.plants import MUJOCO_PLANTS, Plant, make_plant
-from fishmj.plants.mujoco import MujocoPlant
 
 
 class FishPhysics(dm_mujoco.Physics):
@@ -38,11 +37,10 @@ class FishPhysics(dm_mujoco.Physics):
         cls, plant_name: str, n_fish: int, n_markers: int, plant_kwargs: dict | None = None
     ) -> FishPhysics:
         """The Physics of ``n_fish`` fish and ``n_markers`` markers on plant ``plant_name``."""
-        kwargs = dict(plant_kwargs or {})
-        if plant_name in MUJOCO_PLANTS:
-            kwargs["n_markers"] = n_markers
+        shared = plant_name in MUJOCO_PLANTS  # the plant is an MjModel/MjData of its own
+        kwargs = dict(plant_kwargs or {}) | ({"n_markers": n_markers} if shared else {})
         plant = make_plant(plant_name, n_fish=n_fish, **kwargs)
-        if isinstance(plant, MujocoPlant):
+        if shared:
             physics = cls(wrapper.MjData(plant.data))  # the plant's own MjModel/MjData
         else:
             scene = mjcf.build_model(n_fish=n_fish, variant="exact", n_markers=n_markers)
@@ -52,7 +50,7 @@ class FishPhysics(dm_mujoco.Physics):
         physics.plant_name = plant_name
         physics._action = np.zeros((n_fish, 2))
         physics._index = mjcf.FishIndex.of(physics.model.ptr)  # name lookups once
-        physics._shared = isinstance(plant, MujocoPlant)
+        physics._shared = shared
         physics._settle()
         return physics
 
