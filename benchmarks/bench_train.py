@@ -281,10 +281,10 @@ def measure_end_to_end(
     torch.set_num_threads(threads)  # the update rows' count (capped once, before they ran)
     g = torch.Generator().manual_seed(1)
     rows = []
-    for label, task in (("fixpoint", "fish/cruise"), ("follow", "school/follow")):
+    for label, task in (("fixpoint", "fish/cruise"), ("follow", "school/mission")):
         for k in sorted({1, 6} & set(ks)):
             for bf16 in flags:
-                role = "follower" if task == "school/follow" else "leader"
+                role = "follower" if task == "school/mission" else "leader"
                 cfg = TrainConfig(
                     seeds=list(range(k)),
                     plant=plant,

@@ -18,7 +18,7 @@ from fishmj.resources import data_path
 POLICIES = data_path("policies")
 # policies/README.md's command of the default follower (its log reproduces: its first rows)
 FOLLOWER = (
-    "--role follower --task school/follow --observation target_velocity "
+    "--role follower --task school/mission --observation target_velocity "
     "--task-arg keep_distance=0.45 --task-arg d_max=2 --task-arg leader_thrust_scale=0.7,0.92 "
     "--predict-target velocity --plant mujoco --np 5 --seed 0 --episodes 450 --lr 1e-3 "
     "--noise 0.2 --bf16 --checkpoint-every 10"
@@ -67,7 +67,7 @@ def test_options_and_task_arguments():
 
 
 def test_follow_episodes_default_to_station_keeping_at_6_m():
-    cfg = config_from_args(_args("--task", "school/follow"))
+    cfg = config_from_args(_args("--task", "school/mission"))
     assert cfg.d_max == 6.0 and not cfg.episode_task.terminate_on_success
     assert cfg.episode_task.steps == 300 and cfg.episode_task.leader_controller == "pddpg"
 
@@ -83,10 +83,11 @@ def test_malformed_values_are_argparse_errors(argv):
     "argv, named",
     [
         (["--task", "nope"], "--task"),
-        (["--task-arg", "min_distance=2", "--task", "school/follow"], "min_distance"),
+        (["--task-arg", "min_distance=2", "--task", "school/mission"], "min_distance"),
+        (["--task", "school/follow"], "school/mission"),
         (["--task-arg", "spawn_low=2"], "spawn_low"),
         (["--task-arg", "time_limit=-1"], "time_limit"),
-        (["--task", "school/follow", "--task-arg", "leader_controller=nmpc"], "leader_controller"),
+        (["--task", "school/mission", "--task-arg", "leader_controller=nmpc"], "leader_controller"),
     ],
 )
 def test_bad_task_arguments_exit_2_naming_them(argv, named, tmp_path, capsys):
@@ -144,7 +145,7 @@ def test_old_follow_config_migrates_to_school_follow():
         "leader_controller": "pddpg",
         "leader_thrust_scale": [0.7, 0.92],
     }
-    assert cfg == TrainConfig(role="follower", task="school/follow", task_kwargs=kwargs)
+    assert cfg == TrainConfig(role="follower", task="school/mission", task_kwargs=kwargs)
     task = cfg.episode_task
     assert (task.steps, task.d_max, task.keep_distance, task.leader_thrust_scale) == (
         300,

@@ -9,7 +9,7 @@ import torch
 from fishmj.controllers.pddpg.observation import observe, observe_as, to_torques
 from fishmj.dynamics import rk4_step
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import SuiteBatch, episode_rng
+from fishmj.pddpg.env import SuiteBatch, episode_seed
 
 
 def test_normalisation_and_reward_by_hand():
@@ -18,8 +18,7 @@ def test_normalisation_and_reward_by_hand():
     obs = observe(state, np.array([4.0, 5.0]), d_max=10.0)
     assert np.allclose(obs, [10 * 5 / 10, 20 * math.atan2(4, 3) / (2 * math.pi)])
     env = SuiteBatch(TrainConfig(nps=[0], plant="analytic"), [torch.Generator().manual_seed(0)])
-    env.plants[0].reset(state)
-    env.targets[0], env.d_max[0] = [4.0, 5.0], 10.0
+    _place(env, state, [4.0, 5.0], d_max=10.0)
     tr = env.step(np.array([[0.5, -0.25]]))
     s1 = rk4_step(state, np.array([3 * 1.5, 6 * -0.25]))
     d1 = math.hypot(4 - s1[0], 5 - s1[1])
@@ -37,13 +36,21 @@ def test_bilateral_thrust_correction():
     assert TrainConfig().thrust_half_range == 3.0
 
 
+def _place(env: SuiteBatch, state, target, d_max: float | None = None) -> None:
+    """Put slot 0's fish at ``state`` and its fish/cruise episode's target at ``target``."""
+    env.plants[0].reset(np.asarray(state, float))
+    env.envs[0].task._target = np.asarray(target, float)
+    env.targets[0] = target
+    if d_max is not None:
+        env.d_max[0] = d_max
+
+
 def _env_at(r0: float, n_p: int, **cfg) -> tuple[SuiteBatch, np.ndarray]:
     env = SuiteBatch(
         TrainConfig(nps=[n_p], plant="analytic", **cfg), [torch.Generator().manual_seed(1)]
     )
     state = np.array([2.0, 3.0, 0.3, 0.2, 0.01, r0])
-    env.plants[0].reset(state)
-    env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
+    _place(env, state, [6.0, 6.0], d_max=5.0)
     return env, state
 
 
@@ -95,8 +102,7 @@ def test_success_is_terminal_and_leaving_the_pool_is_not():
     env.plants[0].reset(np.array([5.9, 6.0, 0.0, 0.3, 0.0, 0.0]))
     tr = env.step(np.array([[0.0, 0.0]]))
     assert tr["success"][0] and tr["ended"][0] and tr["terminal"][0] == 1.0
-    env.plants[0].reset(np.array([7.99, 4.0, 0.0, 0.35, 0.0, 0.0]))
-    env.targets[0] = [2.0, 2.0]
+    _place(env, [7.99, 4.0, 0.0, 0.35, 0.0, 0.0], [2.0, 2.0])
     tr = env.step(np.array([[1.0, 0.0]]))
     assert tr["ended"][0] and not tr["success"][0] and tr["terminal"][0] == 0.0
 
@@ -106,8 +112,7 @@ def test_station_keeping_option_does_not_end_at_the_target():
         TrainConfig(nps=[5], plant="analytic", task_kwargs={"terminate_on_success": False}),
         [torch.Generator().manual_seed(1)],
     )
-    env.plants[0].reset(np.array([5.9, 6.0, 0.0, 0.3, 0.0, 0.0]))
-    env.targets[0], env.d_max[0] = [6.0, 6.0], 5.0
+    _place(env, [5.9, 6.0, 0.0, 0.3, 0.0, 0.0], [6.0, 6.0], d_max=5.0)
     tr = env.step(np.array([[0.0, 0.0]]))
     assert tr["success"][0] and not tr["ended"][0] and tr["terminal"][0] == 0.0
 
@@ -133,23 +138,34 @@ def test_target_velocity_observation_by_hand():
 def test_static_targets_draw_no_extra_random_numbers():
     g1, g2 = torch.Generator().manual_seed(5), torch.Generator().manual_seed(5)
     SuiteBatch(TrainConfig(plant="analytic"), [g1])
-    episode_rng(g2)  # an episode takes one draw of the slot's generator, to seed its own
+    episode_seed(g2)  # an episode takes one draw of the slot's generator, to seed its own
     assert torch.rand(1, generator=g1).item() == torch.rand(1, generator=g2).item()
 
 
 @pytest.mark.parametrize("plant", ["analytic", "mujoco"])
-def test_a_training_episode_is_the_suite_episode_of_its_seed(plant):
-    """Train on the suite: slot k's episode is fish/cruise's own, drawn from the same seed:
-    the same start and target as a plain suite environment reseeded alike, and the fish it
-    swims is that environment's plant."""
+@pytest.mark.parametrize("task, role", [("fish/cruise", "leader"), ("school/mission", "follower")])
+def test_a_training_episode_is_the_suite_episode_of_its_seed(plant, task, role):
+    """Train on the suite: slot k's episode is the task's own, drawn from the same seed: the
+    same start, targets and (school/mission) leader as a plain suite environment reseeded
+    alike and given the same actions, and the fish it swims is that environment's plant."""
     from fishmj import suite
 
-    batch = SuiteBatch(TrainConfig(plant=plant), [torch.Generator().manual_seed(3)])
-    env = suite.load("fish", "cruise", task_kwargs={"plant": plant})
-    env.task.reseed(episode_rng(torch.Generator().manual_seed(3)))
+    cfg = TrainConfig(plant=plant, task=task, role=role)
+    batch = SuiteBatch(cfg, [torch.Generator().manual_seed(3)])
+    env = suite.load_name(task, task_kwargs={"plant": plant, "role": role})
+    env.task.reseed(np.random.default_rng(episode_seed(torch.Generator().manual_seed(3))))
     env.reset()
-    np.testing.assert_array_equal(batch.plants[0].state, env.physics.fish_states())
-    np.testing.assert_array_equal(batch.targets[0], env.task.targets(env.physics)[0])
+    actions = np.random.default_rng(0).uniform(-1, 1, (20, 2))
+    for a in actions:
+        np.testing.assert_array_equal(batch.plants[0].state, env.physics.fish_states())
+        np.testing.assert_array_equal(batch.targets[0], env.task.targets(env.physics)[0])
+        if task == "school/mission":
+            np.testing.assert_array_equal(batch.envs[0].task.leader, env.task.leader)
+            np.testing.assert_array_equal(
+                batch.envs[0].task.mission.layout.waypoints, env.task.mission.layout.waypoints
+            )
+        batch.step(a[None])
+        env.step(a)
     assert batch.plants[0] is batch.envs[0].physics.plant
 
 

@@ -1,5 +1,5 @@
-"""Follow episodes (issue 11): random leader missions, eq (1) targets, exact resume, and the
-moving-target training path on a tiny budget."""
+"""Follow episodes (school/mission): random leader missions, eq (1) targets of a virtual
+leader, exact resume, and the moving-target training path on a tiny budget."""
 
 import math
 
@@ -12,12 +12,12 @@ from fishmj.dynamics import rk4_step
 from fishmj.errors import InputError
 from fishmj.geometry import follower_targets, wrap_angle
 from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.follow_env import FollowEnv
+from fishmj.pddpg.env import SuiteBatch
 from fishmj.pddpg.trainer import Trainer
 from fishmj.suite.common import WaypointTracker
 from fishmj.suite.missions import MissionRanges, random_mission
 
-FOLLOW = dict(role="follower", task="school/follow", plant="analytic")
+FOLLOW = dict(role="follower", task="school/mission", plant="analytic")
 TINY = dict(
     FOLLOW,
     task_kwargs={"time_limit": 4.0},
@@ -59,8 +59,8 @@ def test_follow_targets_are_eq1_points_of_an_analytic_leader():
     """Replay the slot's leader independently (the analytic model driven by its own copy of the
     leader controller on the mission's waypoints): the follower's target after every step is
     eq (1) at that leader's pose."""
-    env = FollowEnv(TrainConfig(**FOLLOW), [torch.Generator().manual_seed(4)])
-    m, scale = env.missions[0], env.leader_scale[0]
+    env = SuiteBatch(TrainConfig(**FOLLOW), [torch.Generator().manual_seed(4)])
+    m, scale = env.envs[0].task.mission, env.envs[0].task.leader_scale
     ctrl = make_controller("pddpg", role="leader")
     tracker = WaypointTracker(m.layout.waypoints, m.layout.switch_distance)
     leader = np.array([*m.layout.leader_start, 0.0, 0.0, 0.0])
@@ -74,7 +74,7 @@ def test_follow_targets_are_eq1_points_of_an_analytic_leader():
 
 
 def test_follow_episodes_do_not_end_at_the_target():
-    env = FollowEnv(
+    env = SuiteBatch(
         TrainConfig(**FOLLOW, task_kwargs={"time_limit": 3.0}), [torch.Generator().manual_seed(1)]
     )
     ended = [env.step(np.zeros((1, 2)))["ended"][0] for _ in range(30)]
@@ -117,7 +117,7 @@ def test_predicted_transitions_place_a_moving_target_by_the_rule(rule):
     from fishmj.controllers.pddpg.observation import observe, predict, to_torques
 
     cfg = TrainConfig(**dict(FOLLOW, observation="target_velocity", predict_target=rule))
-    env = FollowEnv(cfg, [torch.Generator().manual_seed(3)])
+    env = SuiteBatch(cfg, [torch.Generator().manual_seed(3)])
     env.plants[0].reset(np.array([*env.plants[0].observe()[0, :3], 0.2, 0.0, math.radians(40)]))
     a = np.array([[0.5, 0.9]])
     s_t = env.states()[0]

@@ -1,6 +1,6 @@
 """Replay buffers of K slots, each a ring of (s, a, s', r, terminal) transitions.
 
-The predictive rule of Algorithm 1 decides *what* s' is (see ``env.LockstepEpisodes.step``); the
+The predictive rule of Algorithm 1 decides *what* s' is (see ``env.SuiteBatch.step``); the
 buffer only stores and samples. Sampling draws each slot's indices from that slot's generator,
 so a stacked run samples exactly what K single runs would.
 """

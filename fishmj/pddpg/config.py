@@ -55,14 +55,14 @@ class TrainConfig:
     plant: str = _opt("mujoco", "acting plant; predictions always use the analytic model")
     task: str = _opt(
         "fish/cruise",
-        "the episodes, a suite task: fish/cruise (fix points, the paper's) or school/follow "
+        "the episodes, a suite task: fish/cruise (fix points, the paper's) or school/mission "
         "(the eq (1) point of a leader on a random mission, ours)",
     )
     task_kwargs: dict = _opt(
         {},
         "one argument of the task (fishmj/pddpg/tasks.py), repeat for each: time_limit (s), "
         "success_distance, terminate_on_success, d_max, keep_distance; fish/cruise also "
-        "min_distance, school/follow leader_controller, leader_thrust_scale",
+        "min_distance, school/mission leader_controller, leader_thrust_scale",
     )
     episodes: int = _opt(int(_P["episodes"]), "training episodes per slot")
     hidden: tuple[int, int] = _opt(
@@ -140,7 +140,7 @@ class TrainConfig:
         """The held d_max (m), or None for eq (8) per episode: the task's ``d_max``, else 6 m
         (cooperative, Sec. 4.2.3) for a follower and in follow episodes."""
         held = self.episode_task.d_max
-        if held is None and (self.role == "follower" or self.task == "school/follow"):
+        if held is None and (self.role == "follower" or self.task == "school/mission"):
             return D_MAX_COOPERATIVE
         return held
 

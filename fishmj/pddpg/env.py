@@ -1,13 +1,12 @@
-"""The trainer's episodes: K slots stepped in lockstep, with Algorithm 1's rules.
+"""The trainer's episodes: K suite environments stepped in lockstep, with Algorithm 1's rules.
 
-:class:`LockstepEpisodes` holds the rules every training task shares (observations, the
-predictive buffer, eq (10)'s rewards, Done, checkpoints) over one single-fish plant per slot.
-:class:`SuiteBatch` plays a suite task: the fix-point episodes *are* ``fish/cruise``
-environments of ``fishmj.suite`` (a batched view, as ``fishmj.gym`` is a view), each episode
-drawn by the suite task itself from a numpy Generator seeded from the slot's torch generator,
-the fish stepped through ``env.step``.
+:class:`SuiteBatch` is a batched view of a suite task (as ``fishmj.gym`` is a view): the
+training episodes *are* ``fish/cruise`` or ``school/mission`` environments of ``fishmj.suite``,
+each episode drawn by the suite task itself from a numpy Generator seeded from the slot's torch
+generator, the fish stepped through ``env.step``; the rules every training task shares
+(observations, the predictive buffer, eq (10)'s rewards, Done, checkpoints) are the view's.
 
-``fish/cruise`` (the training task; the paper does not print it; its arguments are
+``fish/cruise`` (the paper's training task; the paper does not print it; its arguments are
 ``fishmj.pddpg.tasks.CruiseEpisodes``): start pose x, y uniform in [1, 7] m, yaw uniform in
 [-pi, pi), at rest; target uniform in the same square at least ``min_distance`` (1 m) away;
 ``time_limit`` (30 s: 300 control periods of 0.1 s). Done (success) when d_sg <
@@ -15,13 +14,15 @@ the fish stepped through ``env.step``.
 ``terminate_on_success=False`` the episode goes on and nothing is terminal: station keeping at
 the target). Leaving the 8 m square pool also ends the episode, but as a *truncation* (the
 critic bootstraps through it), so that with eq (10)'s all-negative rewards escaping the pool can
-never look better than reaching the target; so does the step limit.
+never look better than reaching the target; so does the step limit. ``school/mission``
+(``fishmj.pddpg.tasks.MissionEpisodes``, ``fishmj.suite.school.FollowMission``): the target is
+the eq (1) point of a virtual leader on a random mission, moving every step; no end at success.
 
 Algorithm 1's rules stay the trainer's: it counts the episode's steps itself, and its Done
 (success on the observed state) decides what is terminal; the suite's own termination (leaving
 the pool) ends the episode as a truncation.
 
-The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`LockstepEpisodes.step`:
+The predictive buffer rule (Algorithm 1, Sec. 3.1.4) lives in :meth:`SuiteBatch.step`:
 after acting, if the plant's |yaw rate| exceeds the threshold (20 deg/s; the paper prints phi' > 20,
 taken symmetric) and N_p > 0, the stored next state is the analytic prediction N_p steps from the
 plant's full state s_t (the one a_t was chosen in) with a_t held, normalised with the episode's
@@ -39,24 +40,29 @@ import math
 import numpy as np
 import torch
 
-from fishmj.controllers.pddpg.observation import observe_as, predict, predicted_target, to_torques
+from fishmj.controllers.pddpg.observation import (
+    TargetVelocity,
+    observe_as,
+    predict,
+    predicted_target,
+    to_torques,
+)
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import POOL_SIZE
 from fishmj.pddpg.config import YAW_RATE_THRESHOLD_DEG_S, TrainConfig
-from fishmj.plants import Plant, make_plant
+from fishmj.pddpg.legacy import upgrade_state_dict
 from fishmj.suite import load_name
 
 
-def episode_rng(gen: torch.Generator) -> np.random.Generator:
-    """A numpy Generator for one episode, seeded from the slot's torch generator (which stays
-    the slot's only RNG state, so checkpoints hold it alone)."""
-    return np.random.default_rng(int(torch.randint(2**62, (1,), generator=gen).item()))
+def episode_seed(gen: torch.Generator) -> int:
+    """The seed of one episode's numpy Generator, drawn from the slot's torch generator (which
+    stays the slot's only RNG state, so checkpoints hold it and the episode's seed alone)."""
+    return int(torch.randint(2**62, (1,), generator=gen).item())
 
 
-class LockstepEpisodes:
-    """K independent episodes stepped in lockstep, one plant per slot; slot k draws only from
-    ``gens[k]``. Subclasses draw the episodes (:meth:`reset_slot`) and may step the plants
-    their own way (:meth:`_apply`)."""
+class SuiteBatch:
+    """K independent episodes of the training task stepped in lockstep, one suite environment
+    per slot; slot k draws only from ``gens[k]`` (see the module docstring)."""
 
     def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):
         self.cfg = cfg
@@ -64,9 +70,13 @@ class LockstepEpisodes:
         self.gens = generators
         self.nps = [n for _, n in cfg.slots]
         self.k = len(self.nps)
-        self.plants = self._make_plants()
+        kwargs = {"plant": cfg.plant, "role": cfg.role, **self.task.suite_kwargs()}
+        self.envs = [load_name(cfg.task, task_kwargs=kwargs) for _ in range(self.k)]
+        self.plants = [env.physics.plant for env in self.envs]
+        self.velocity = [TargetVelocity() for _ in range(self.k)]
+        self.episode_seeds = np.zeros(self.k, dtype=np.int64)
         self.targets = np.zeros((self.k, 2))
-        self.target_vel = np.zeros((self.k, 2))  # static targets (follow episodes: their own)
+        self.target_vel = np.zeros((self.k, 2))
         self.d_max = np.ones(self.k)
         self.t = np.zeros(self.k, dtype=np.int64)
         self.yaw_threshold = math.radians(YAW_RATE_THRESHOLD_DEG_S)
@@ -74,19 +84,24 @@ class LockstepEpisodes:
         for k in range(self.k):
             self.reset_slot(k)
 
-    def _make_plants(self) -> list[Plant]:
-        return [make_plant(self.cfg.plant, n_fish=1) for _ in range(self.k)]
-
     def reset_slot(self, k: int) -> None:
-        """Start a new episode in slot k."""
-        raise NotImplementedError
+        """A new episode of slot k: the suite task draws it from a numpy Generator seeded by
+        the slot's torch generator (its only RNG state)."""
+        self.episode_seeds[k] = episode_seed(self.gens[k])
+        self._redraw(k)
+        start = self.envs[k].physics.fish_states()[0]
+        held = self.cfg.d_max
+        self.d_max[k] = held if held is not None else d_max_from_start(start[:2], self.targets[k])
+        self.t[k] = 0
 
-    def _apply(self, net_action: np.ndarray, torques: np.ndarray) -> np.ndarray:
-        """Step every slot's plant one control period; which slots' episodes the simulation
-        itself ended (K,) bool (none here)."""
-        for plant, tau in zip(self.plants, torques):
-            plant.step(tau[None])
-        return np.zeros(self.k, dtype=bool)
+    def _redraw(self, k: int) -> None:
+        """Slot k's episode from its seed: the task's draw, the targets and their velocity."""
+        env = self.envs[k]
+        env.task.reseed(np.random.default_rng(int(self.episode_seeds[k])))
+        env.reset()
+        self.targets[k] = env.task.targets(env.physics)[0]
+        self.velocity[k].reset()
+        self.target_vel[k] = self.velocity[k].update(self.targets[k])
 
     def states(self) -> np.ndarray:
         """Observed full states of the agents (K, 6): each plant state is observed once, so the
@@ -114,10 +129,14 @@ class LockstepEpisodes:
         s_t = self.states()
         obs = self._observe(s_t)
         torques = to_torques(net_action, c.thrust_half_range, c.moment_limit)
-        simulation_ended = self._apply(np.asarray(net_action, float), torques)
+        # env.step maps [-1, 1] onto the role's range as Sec. 3.1.2's correction does (the
+        # torques above); the suite ends an episode when the fish leaves the pool
+        simulation_ended = np.array([e.step(a).last() for e, a in zip(self.envs, net_action)])
         s_next = self.states()
         self.t += 1
-        self._advance_targets()
+        for k, env in enumerate(self.envs):  # the task's targets (a mission's leader swam)
+            self.targets[k] = env.task.targets(env.physics)[0]
+            self.target_vel[k] = self.velocity[k].update(self.targets[k])
         d_sg = np.hypot(*(self.targets - s_next[:, :2]).T)
         success = d_sg < task.success_distance
         terminal = success & task.terminate_on_success
@@ -159,59 +178,38 @@ class LockstepEpisodes:
         """Eq (10)'s r1 = -|d~ - offset|: 0 (the paper), or k1 keep_distance / d_max per slot."""
         return K1 * self.task.keep_distance / self.d_max
 
-    def _advance_targets(self) -> None:
-        """One control period of target motion (fix points: none)."""
-
     def state_dict(self) -> dict[str, torch.Tensor]:
-        return {
+        """Each slot's plant state, targets, d_max, step count and episode seed, and what its
+        task holds beyond the draw and the plant (``memory``: a mission's leader), for exact
+        resumes."""
+        sd = {
             "env.states": torch.from_numpy(np.concatenate([p.state[-1:] for p in self.plants])),
             "env.targets": torch.from_numpy(self.targets.copy()),
             "env.target_vel": torch.from_numpy(self.target_vel.copy()),
             "env.d_max": torch.from_numpy(self.d_max.copy()),
             "env.t": torch.from_numpy(self.t.copy()),
+            "env.episode_seeds": torch.from_numpy(self.episode_seeds.copy()),
         }
+        if hasattr(self.envs[0].task, "memory"):
+            sd["env.task_memory"] = torch.tensor(np.stack([e.task.memory() for e in self.envs]))
+        return sd
 
     def load_state_dict(self, sd: dict[str, torch.Tensor]) -> None:
+        """Each slot's episode redrawn from its seed, then its plant state, targets and task
+        memory put back (a checkpoint without seeds, fix points of fishmj before the suite
+        view: the plant and targets alone, which is all those episodes held)."""
+        sd = upgrade_state_dict(sd)
+        if "env.episode_seeds" in sd:
+            self.episode_seeds = sd["env.episode_seeds"].numpy().copy()
+            for k in range(self.k):
+                self._redraw(k)
         for plant, s in zip(self.plants, sd["env.states"].numpy()):
             plant.reset(s)
         self.targets = sd["env.targets"].numpy().copy()
-        vel = sd.get("env.target_vel")  # absent in checkpoints of static-target runs
-        self.target_vel = np.zeros((self.k, 2)) if vel is None else vel.numpy().copy()
+        self.target_vel = sd["env.target_vel"].numpy().copy()
         self.d_max = sd["env.d_max"].numpy().copy()
         self.t = sd["env.t"].numpy().copy()
-
-
-class SuiteBatch(LockstepEpisodes):
-    """The fix-point episodes as K ``fish/cruise`` environments of the suite (see the module
-    docstring): each slot's plant is its environment's, each episode the task's own draw."""
-
-    def _make_plants(self) -> list[Plant]:
-        task, c = self.cfg.episode_task, self.cfg
-        kwargs = {
-            "plant": c.plant,
-            "role": c.role,
-            "min_distance": task.min_distance,
-            "success_distance": task.success_distance,
-            "terminate_on_success": False,  # Done is Algorithm 1's rule, the trainer's
-            "time_limit": math.inf,  # the trainer counts the episode's steps
-        }
-        self.envs = [load_name(c.task, task_kwargs=kwargs) for _ in range(self.k)]
-        return [env.physics.plant for env in self.envs]
-
-    def reset_slot(self, k: int) -> None:
-        """A new episode of slot k: the suite task draws its start and target from a numpy
-        Generator seeded by the slot's torch generator (its only RNG state)."""
-        env = self.envs[k]
-        env.task.reseed(episode_rng(self.gens[k]))
-        env.reset()
-        start = env.physics.fish_states()[0]
-        self.targets[k] = env.task.targets(env.physics)[0]
-        held = self.cfg.d_max
-        self.d_max[k] = held if held is not None else d_max_from_start(start[:2], self.targets[k])
-        self.t[k] = 0
-
-    def _apply(self, net_action: np.ndarray, torques: np.ndarray) -> np.ndarray:
-        """``env.step`` with the network's action (the suite maps [-1, 1] to the role's
-        range as Sec. 3.1.2's correction does); the suite ends an episode when the fish
-        leaves the pool."""
-        return np.array([env.step(a).last() for env, a in zip(self.envs, net_action)])
+        for k, env in enumerate(self.envs):
+            if "env.task_memory" in sd:
+                env.task.restore(sd["env.task_memory"][k].numpy())
+            self.velocity[k].update(self.targets[k])  # its memory: the current target

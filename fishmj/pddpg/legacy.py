@@ -1,21 +1,30 @@
-"""``config.json`` files of fishmj up to 1e313b1, whose episodes were flat TrainConfig fields.
+"""Runs of earlier fishmj: ``config.json`` files and checkpoints.
 
-:func:`migrate` maps such a config onto today's fields: ``task="fixpoint"`` / ``"follow"``
-become the suite tasks ``fish/cruise`` / ``school/follow`` with the episode fields as their
-``task_kwargs``. An option retired since (docs/experiments.md) is accepted at the value that
-turned it off and is an InputError naming it at any other, as is a constant that is no longer
-an option at a value other than its own.
+:func:`migrate` maps a config of fishmj up to 1e313b1, whose episodes were flat TrainConfig
+fields, onto today's: ``task="fixpoint"`` / ``"follow"`` become the suite tasks
+``fish/cruise`` / ``school/mission`` with the episode fields as their ``task_kwargs``. An
+option retired since (docs/experiments.md) is accepted at the value that turned it off and is
+an InputError naming it at any other, as is a constant that is no longer an option at a value
+other than its own. A config naming the training task ``school/follow`` (its name until the
+follow episodes became the suite task ``school/mission``) gets today's name.
+
+:func:`upgrade_state_dict` maps an episode checkpoint of the trainer's own follow episodes
+(before they were ``school/mission``) onto the suite view's keys.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+import torch
+
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.geometry import POOL_SIZE
 
-TASKS = {"fixpoint": "fish/cruise", "follow": "school/follow"}
+TASKS = {"fixpoint": "fish/cruise", "follow": "school/mission"}
+RENAMED_TASKS = {"school/follow": "school/mission"}  # the training task's earlier names
 # old field -> its task argument
 RENAMED = {
     "success_distance": "success_distance",
@@ -45,6 +54,8 @@ OBSERVATIONS = ("paper", "target_velocity")
 
 def migrate(d: dict) -> dict:
     """Today's TrainConfig fields for config ``d`` (``d`` itself when it is already today's)."""
+    if d.get("task") in RENAMED_TASKS:
+        return {**d, "task": RENAMED_TASKS[d["task"]]}
     if d.get("task", "fixpoint") not in TASKS:
         return d
     old = dict(d)
@@ -72,3 +83,18 @@ def migrate(d: dict) -> dict:
     for src in dropped:  # the other task's arguments, unused by this one
         old.pop(src, None)
     return {**old, "task": task, "task_kwargs": kwargs}
+
+
+def upgrade_state_dict(sd: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """Today's episode keys for checkpoint ``sd``: the follow episodes' mission seeds, leader
+    states, waypoint indices and leader memories become the episode seeds and the task memory
+    (``FollowMission.memory``); a fix-point checkpoint without target velocities gets zeros."""
+    sd = dict(sd)
+    if "env.mission_seeds" in sd:
+        sd["env.episode_seeds"] = sd.pop("env.mission_seeds")
+        index = sd.pop("env.waypoint_index").to(torch.float64)[:, None]
+        memory = [sd.pop("env.leaders"), index, sd.pop("env.leader_memory")]
+        sd["env.task_memory"] = torch.cat(memory, dim=1)
+    if "env.target_vel" not in sd:
+        sd["env.target_vel"] = torch.from_numpy(np.zeros_like(sd["env.targets"].numpy()))
+    return sd

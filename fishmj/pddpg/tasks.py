@@ -1,11 +1,13 @@
 """The training episodes, named by the suite task they stand for, with their task arguments.
 
 ``TrainConfig.task`` names a suite task and ``TrainConfig.task_kwargs`` holds its arguments, as
-``fishmj.suite.load(domain, task, task_kwargs=...)`` takes them. For now each task is played by
-the trainer's own environment of K lockstep slots: ``fish/cruise`` by the fix-point episodes of
-``fishmj/pddpg/env.py`` (the paper's static targets), ``school/follow`` by the follow episodes
-of ``fishmj/pddpg/follow_env.py`` (ours: a leader on a random mission). The arguments of a
-task are the fields of its class below; an unknown one is an InputError naming it.
+``fishmj.suite.load(domain, task, task_kwargs=...)`` takes them: ``fish/cruise`` (the paper's
+fix points) or ``school/mission`` (ours: a follower behind a leader on a random mission). The
+trainer plays K episodes of the task at once through a batched view of the suite
+(``fishmj.pddpg.env.SuiteBatch``). The arguments of a task are the fields of its class below
+(an unknown one is an InputError naming it): some go to the suite task
+(:meth:`Episodes.suite_kwargs`), the others are Algorithm 1's rules, which the trainer keeps
+(its step limit, Done, d_max, the reward's offset).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from dataclasses import dataclass, fields
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.paper import paper
+from fishmj.pddpg.legacy import RENAMED_TASKS
 
 # s: the paper's 300 steps of 0.1 s per training episode (Sec. 4)
 TIME_LIMIT = round(int(paper()["pddpg"]["steps_per_episode"]) * CONTROL_PERIOD, 9)
@@ -53,6 +56,11 @@ class Episodes:
         """Control periods per episode."""
         return round(self.time_limit / CONTROL_PERIOD)
 
+    def suite_kwargs(self) -> dict:
+        """The suite task's arguments: the trainer counts the steps and decides Done itself,
+        so the suite task runs without a time limit (and without an end at success)."""
+        return {"time_limit": math.inf}
+
 
 @dataclass(frozen=True)
 class CruiseEpisodes(Episodes):
@@ -66,12 +74,19 @@ class CruiseEpisodes(Episodes):
         if not (math.isfinite(self.min_distance) and self.min_distance >= 0):
             raise InputError(f"task_kwargs min_distance={self.min_distance!r}: out of range")
 
+    def suite_kwargs(self) -> dict:
+        return super().suite_kwargs() | {
+            "min_distance": self.min_distance,
+            "success_distance": self.success_distance,
+            "terminate_on_success": False,  # Done is Algorithm 1's rule, the trainer's
+        }
+
 
 @dataclass(frozen=True)
-class FollowEpisodes(Episodes):
-    """``school/follow``: the target is the eq (1) point of a leader swimming a random waypoint
-    mission (``fishmj.suite.missions``), simulated on the analytic model and driven by
-    ``leader_controller`` with its thrust scaled by a factor drawn from
+class MissionEpisodes(Episodes):
+    """``school/mission`` (``fishmj.suite.school.FollowMission``): the target is the eq (1)
+    point of a virtual leader swimming a random waypoint mission on the analytic model, driven
+    by ``leader_controller`` with its thrust scaled by a factor drawn from
     ``leader_thrust_scale``; no end at success by default (station keeping)."""
 
     terminate_on_success: bool = False
@@ -89,15 +104,28 @@ class FollowEpisodes(Episodes):
         if not (len(scale) == 2 and 0 < scale[0] <= scale[1] <= 1):
             raise InputError(f"task_kwargs leader_thrust_scale={scale!r}: out of range")
 
+    def suite_kwargs(self) -> dict:
+        return super().suite_kwargs() | {
+            "leader_controller": self.leader_controller,
+            "leader_thrust_scale": self.leader_thrust_scale,
+            "success_distance": self.success_distance,
+        }
 
-TASKS: dict[str, type[Episodes]] = {"fish/cruise": CruiseEpisodes, "school/follow": FollowEpisodes}
+
+TASKS: dict[str, type[Episodes]] = {
+    "fish/cruise": CruiseEpisodes,
+    "school/mission": MissionEpisodes,
+}
 
 
 def episode_task(task: str, kwargs: dict) -> Episodes:
     """The episodes of suite task ``task`` with arguments ``kwargs``; InputError for an unknown
     task or argument."""
     if task not in TASKS:
-        raise InputError(f"task={task!r}: expected one of {', '.join(TASKS)}")
+        hint = (
+            f" ({task}'s episodes are now {RENAMED_TASKS[task]})" if task in RENAMED_TASKS else ""
+        )
+        raise InputError(f"task={task!r}: expected one of {', '.join(TASKS)}{hint}")
     cls = TASKS[task]
     names = [f.name for f in fields(cls)]
     for key in kwargs:

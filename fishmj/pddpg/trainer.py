@@ -1,7 +1,7 @@
 """PDDPG training, Algorithm 1, for K stacked (seed, N_p) slots in one process.
 
 Per environment step, for every slot at once: act with mu(s) plus Gaussian noise, step the plant,
-store (s, a, s', r, terminal) with s' chosen by the predictive rule (``env.LockstepEpisodes.step``),
+store (s, a, s', r, terminal) with s' chosen by the predictive rule (``env.SuiteBatch.step``),
 then one DDPG update on a sampled batch. Each slot runs its own episode
 sequence; a slot's policy is taken when its ``episodes``-th episode ends (later lockstep steps
 of a finished slot are discarded), so every slot's result is its single run's: the same
@@ -33,7 +33,6 @@ from fishmj.pddpg.buffer import ReplayBuffer
 from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint
 from fishmj.pddpg.config import UPDATES_PER_STEP, YAW_RATE_THRESHOLD_DEG_S, TrainConfig
 from fishmj.pddpg.env import SuiteBatch
-from fishmj.pddpg.follow_env import FollowEnv
 from fishmj.pddpg.threads import cap_threads, warn_emulated_bf16
 
 LOG_COLUMNS = [
@@ -48,8 +47,6 @@ LOG_COLUMNS = [
     "steps",
     "predicted_frac",
 ]
-# The environment playing each training task (fishmj/pddpg/tasks.py).
-ENVIRONMENTS = {"fish/cruise": SuiteBatch, "school/follow": FollowEnv}
 # The files a run writes into its folder (and --force replaces).
 RUN_FILES = ("config.json", "log.csv", "checkpoint.pt", "checkpoint.tmp", "summary.json")
 # Per-slot running sums of the current episode.
@@ -65,7 +62,7 @@ class Trainer:
         self.k = len(cfg.slots)
         self.gens = [torch.Generator().manual_seed(seed) for seed, _ in cfg.slots]
         self.agent = DDPG(cfg, self.gens)
-        self.env = ENVIRONMENTS[cfg.task](cfg, self.gens)
+        self.env = SuiteBatch(cfg, self.gens)
         self.buffer = ReplayBuffer(self.k, cfg.buffer_size, cfg.obs_dim)
         self.acc = torch.zeros(self.k, len(_ACC), dtype=torch.float64)
         self.episodes_done = torch.zeros(self.k, dtype=torch.int64)

@@ -4,7 +4,7 @@ validation missions.
 A mission is a leader start pose and waypoints whose legs turn by 60-180 deg (either way), a
 follower offset (d_f, phi_f) drawn from a range that covers the shipped layouts (d_f = 0.5 m,
 phi_f = +-135 deg), an eq (1) form, and a follower start near its eq (1) point. The PDDPG
-trainer's follow episodes (``fishmj/pddpg/follow_env.py``) draw from :func:`random_mission`,
+trainer's follow episodes (the suite task ``school/mission``) draw from :func:`random_mission`,
 never from the shipped layouts that the follower table tests.
 
 :func:`random_layout` draws a school's layout from the same ranges: the task
