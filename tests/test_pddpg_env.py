@@ -8,6 +8,7 @@ import torch
 
 from fishmj.controllers.pddpg.observation import observe, observe_as, to_torques
 from fishmj.dynamics import rk4_step
+from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
 from fishmj.pddpg.env import SuiteBatch, episode_seed
 
@@ -186,3 +187,25 @@ def test_the_action_is_chosen_on_the_observation_its_transition_stores():
     env.plants[0].reset(np.array([4.0, 4.0, 0.0, 0.0, 0.0, 0.0]))
     assert np.array_equal(env.states()[0], env.plants[0].observe()[0])
     assert np.allclose(env.states()[0, :2], [4.0, 4.0], atol=0.1)
+
+
+def test_randomised_episodes_draw_their_knobs_from_the_episode_seed():
+    """Domain randomisation: each episode's plant carries knobs drawn in their ranges from the
+    episode's seed (the same seed, the same plant), and a non-MuJoCo plant is refused."""
+    ranges = "mass_scale=0.8:1.2,current=0.1:0.2,tau_s=0:0.2"
+    cfg = TrainConfig(role="follower", task="school/mission", task_kwargs={"randomise": ranges})
+    batch = SuiteBatch(cfg, [torch.Generator().manual_seed(0)])
+    knobs = []
+    for _ in range(3):
+        k = batch.plants[0]._knobs
+        assert 0.8 <= k["mass_scale"] <= 1.2 and 0 <= k["tau_s"] <= 0.2
+        assert 0.1 <= np.hypot(*k["current"]) <= 0.2
+        assert batch.plants[0] is batch.envs[0].physics.plant
+        assert k == cfg.episode_task.plant_kwargs(int(batch.episode_seeds[0]))
+        knobs.append(k["mass_scale"])
+        batch.reset_slot(0)
+    assert len(set(knobs)) == 3
+    with pytest.raises(InputError, match="randomise"):
+        TrainConfig(plant="analytic", task_kwargs={"randomise": ranges})
+    with pytest.raises(InputError, match="randomise 'mass=1:2'"):
+        TrainConfig(task_kwargs={"randomise": "mass=1:2"})

@@ -81,11 +81,21 @@ def test_follow_episodes_do_not_end_at_the_target():
     assert not any(ended[:-1]) and ended[-1]
 
 
+RANDOMISED = {"time_limit": 4.0, "randomise": "mass_scale=0.8:1.2,current=0:0.2,tau_s=0:0.2,noise_std=0:0.02"}
+
+
 @pytest.mark.parametrize(
-    "extra", [{}, {"plant": "mujoco", "observation": "target_velocity"}], ids=["analytic", "mujoco"]
+    "extra",
+    [
+        {},
+        {"plant": "mujoco", "observation": "target_velocity"},
+        {"plant": "mujoco", "task_kwargs": RANDOMISED},
+    ],
+    ids=["analytic", "mujoco", "randomised"],
 )
 def test_follow_resume_continues_identically(tmp_path, extra):
-    """Resumes are exact (the leaders' memory restored from the checkpoint)."""
+    """Resumes are exact (the leaders' memory restored from the checkpoint; a randomised
+    episode's plant rebuilt from its seed)."""
     torch.set_num_threads(1)
     cfg = TrainConfig(seeds=[0], **dict(TINY, **extra))
     Trainer(cfg, tmp_path / "full").run(progress=False)

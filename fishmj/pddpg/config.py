@@ -61,7 +61,9 @@ class TrainConfig:
     task_kwargs: dict = _opt(
         {},
         "one argument of the task (fishmj/pddpg/tasks.py), repeat for each: time_limit (s), "
-        "success_distance, terminate_on_success, d_max, keep_distance; fish/cruise also "
+        "success_distance, terminate_on_success, d_max, keep_distance, randomise "
+        "(KNOB=LO:HI,...: mass_scale, damping_scale, drag_scale, thrust_gain, moment_gain, "
+        "tau_s, current (a speed, any direction), noise_std drawn per episode); fish/cruise also "
         "min_distance, school/mission leader_controller, leader_thrust_scale",
     )
     episodes: int = _opt(int(_P["episodes"]), "training episodes per slot")
@@ -128,7 +130,10 @@ class TrainConfig:
         for name, ok in checks.items():
             if not ok:
                 raise InputError(f"{name}={getattr(self, name)!r}: out of range")
-        self.episode_task  # validates task and task_kwargs  # noqa: B018
+        if self.episode_task.ranges and not self.plant.startswith("mujoco"):
+            raise InputError(
+                f"task_kwargs randomise: draws MuJoCo plant knobs; plant={self.plant!r} has none"
+            )
 
     @cached_property
     def episode_task(self) -> Episodes:

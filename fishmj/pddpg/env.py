@@ -70,8 +70,8 @@ class SuiteBatch:
         self.gens = generators
         self.nps = [n for _, n in cfg.slots]
         self.k = len(self.nps)
-        kwargs = {"plant": cfg.plant, "role": cfg.role, **self.task.suite_kwargs()}
-        self.envs = [load_name(cfg.task, task_kwargs=kwargs) for _ in range(self.k)]
+        self._env_kwargs = {"plant": cfg.plant, "role": cfg.role, **self.task.suite_kwargs()}
+        self.envs = [load_name(cfg.task, task_kwargs=self._env_kwargs) for _ in range(self.k)]
         self.plants = [env.physics.plant for env in self.envs]
         self.velocity = [TargetVelocity() for _ in range(self.k)]
         self.episode_seeds = np.zeros(self.k, dtype=np.int64)
@@ -95,7 +95,15 @@ class SuiteBatch:
         self.t[k] = 0
 
     def _redraw(self, k: int) -> None:
-        """Slot k's episode from its seed: the task's draw, the targets and their velocity."""
+        """Slot k's episode from its seed: its plant (a new one per episode with
+        ``randomise``, its knobs drawn from the seed), the task's draw, the targets and their
+        velocity."""
+        if self.task.ranges:
+            knobs = self.task.plant_kwargs(int(self.episode_seeds[k]))
+            kwargs = {**self._env_kwargs, "plant_kwargs": knobs}
+            self.envs[k] = load_name(self.cfg.task, task_kwargs=kwargs)
+            self.plants[k] = self.envs[k].physics.plant
+            self._seen = None
         env = self.envs[k]
         env.task.reseed(np.random.default_rng(int(self.episode_seeds[k])))
         env.reset()
@@ -179,9 +187,9 @@ class SuiteBatch:
         return K1 * self.task.keep_distance / self.d_max
 
     def state_dict(self) -> dict[str, torch.Tensor]:
-        """Each slot's plant state, targets, d_max, step count and episode seed, and what its
-        task holds beyond the draw and the plant (``memory``: a mission's leader), for exact
-        resumes."""
+        """Each slot's plant state and hidden state (``Plant.memory``), targets, d_max, step
+        count and episode seed, and what its task holds beyond the draw and the plant
+        (``memory``: a mission's leader), for exact resumes."""
         sd = {
             "env.states": torch.from_numpy(np.concatenate([p.state[-1:] for p in self.plants])),
             "env.targets": torch.from_numpy(self.targets.copy()),
@@ -192,6 +200,9 @@ class SuiteBatch:
         }
         if hasattr(self.envs[0].task, "memory"):
             sd["env.task_memory"] = torch.tensor(np.stack([e.task.memory() for e in self.envs]))
+        for k, plant in enumerate(self.plants):
+            for key, value in plant.memory().items():
+                sd[f"env.plant.{k}.{key}"] = torch.from_numpy(value)
         return sd
 
     def load_state_dict(self, sd: dict[str, torch.Tensor]) -> None:
@@ -203,8 +214,12 @@ class SuiteBatch:
             self.episode_seeds = sd["env.episode_seeds"].numpy().copy()
             for k in range(self.k):
                 self._redraw(k)
-        for plant, s in zip(self.plants, sd["env.states"].numpy()):
+        for k, (plant, s) in enumerate(zip(self.plants, sd["env.states"].numpy())):
             plant.reset(s)
+            prefix = f"env.plant.{k}."
+            memory = {n[len(prefix) :]: v.numpy() for n, v in sd.items() if n.startswith(prefix)}
+            if memory:  # (absent in checkpoints of fishmj before plants had a memory)
+                plant.restore(memory)
         self.targets = sd["env.targets"].numpy().copy()
         self.target_vel = sd["env.target_vel"].numpy().copy()
         self.d_max = sd["env.d_max"].numpy().copy()

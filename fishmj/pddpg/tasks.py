@@ -14,11 +14,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from functools import cached_property
+
+import numpy as np
 
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.paper import paper
 from fishmj.pddpg.legacy import RENAMED_TASKS
+
+# Plant knobs domain randomisation may draw (``fishmj.mjcf.Knobs`` and the MuJoCo plant's
+# sensor noise); ``current`` is a speed (m/s) whose direction is drawn uniform.
+RANDOMISABLE = (
+    "mass_scale",
+    "damping_scale",
+    "drag_scale",
+    "thrust_gain",
+    "moment_gain",
+    "tau_s",
+    "current",
+    "noise_std",
+)
+RANDOMISE_STREAM = 1  # the episode's knobs: Generator([1, seed]), apart from its task draw
 
 # s: the paper's 300 steps of 0.1 s per training episode (Sec. 4)
 TIME_LIMIT = round(int(paper()["pddpg"]["steps_per_episode"]) * CONTROL_PERIOD, 9)
@@ -39,8 +56,12 @@ class Episodes:
     # Eq (10)'s r1 = -|d~| rewards sitting on the target (0, the paper); a positive value (m)
     # rewards keeping that distance, r1 = -k1 |d_sg - keep_distance| / d_max (ours).
     keep_distance: float = 0.0
+    # Domain randomisation (ours): "KNOB=LO:HI,..." draws each KNOB (RANDOMISABLE) uniform in
+    # [LO, HI] per episode on the MuJoCo plants; "" trains on the plant as given (the paper).
+    randomise: str = ""
 
     def __post_init__(self) -> None:
+        self.ranges  # validates randomise  # noqa: B018
         checks = {
             "time_limit": math.isfinite(self.time_limit) and self.steps >= 1,
             "success_distance": math.isfinite(self.success_distance) and self.success_distance > 0,
@@ -51,6 +72,11 @@ class Episodes:
             if not ok:
                 raise InputError(f"task_kwargs {name}={getattr(self, name)!r}: out of range")
 
+    @cached_property
+    def ranges(self) -> dict[str, tuple[float, float]]:
+        """``randomise`` as {knob: (lo, hi)}."""
+        return _ranges(self.randomise)
+
     @property
     def steps(self) -> int:
         """Control periods per episode."""
@@ -60,6 +86,42 @@ class Episodes:
         """The suite task's arguments: the trainer counts the steps and decides Done itself,
         so the suite task runs without a time limit (and without an end at success)."""
         return {"time_limit": math.inf}
+
+    def plant_kwargs(self, seed: int) -> dict:
+        """The plant knobs of the episode of ``seed``: each of ``randomise`` drawn from its
+        range (a current's direction uniform; noise gets its own seed); {} without."""
+        rng = np.random.default_rng([RANDOMISE_STREAM, seed])
+        out: dict = {}
+        for knob, (lo, hi) in self.ranges.items():
+            value = float(rng.uniform(lo, hi))
+            if knob == "current":
+                angle = rng.uniform(-math.pi, math.pi)
+                out[knob] = (value * math.cos(angle), value * math.sin(angle))
+            else:
+                out[knob] = value
+        if "noise_std" in out:
+            out["seed"] = int(rng.integers(2**32))
+        return out
+
+
+def _ranges(text: str) -> dict[str, tuple[float, float]]:
+    """``randomise``'s "KNOB=LO:HI,..." as {knob: (lo, hi)}; InputError naming what is wrong."""
+    out: dict[str, tuple[float, float]] = {}
+    for item in filter(None, (p.strip() for p in str(text).split(","))):
+        knob, _, bounds = item.partition("=")
+        try:
+            lo, hi = (float(v) for v in bounds.split(":"))
+        except ValueError:
+            lo = hi = math.nan
+        if knob not in RANDOMISABLE:
+            raise InputError(
+                f"task_kwargs randomise {item!r}: expected KNOB=LO:HI, KNOB one of "
+                f"{', '.join(RANDOMISABLE)}"
+            )
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo <= hi):
+            raise InputError(f"task_kwargs randomise {item!r}: expected 0 <= LO <= HI")
+        out[knob] = (lo, hi)
+    return out
 
 
 @dataclass(frozen=True)

@@ -58,6 +58,16 @@ class Plant(ABC):
         self.revision += 1
         return self.state
 
+    def memory(self) -> dict[str, np.ndarray]:
+        """What a checkpoint needs beyond :attr:`state` to continue identically after
+        ``reset(state)`` and :meth:`restore`: the step count here, and a plant's hidden state
+        (MuJoCo's actuator lags, sensor noise and its RNG)."""
+        return {"steps": np.array([self.steps])}
+
+    def restore(self, memory: dict[str, np.ndarray]) -> None:
+        """Put back what :meth:`memory` gave (after ``reset`` to the saved state)."""
+        self.steps = int(memory["steps"][0])
+
     @property
     def time(self) -> float:
         """Seconds since the last reset (control steps times dt, rounded to 1 ns)."""

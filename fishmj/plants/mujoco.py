@@ -12,6 +12,7 @@ forces set once per control period) live here, the model-level knobs in
 
 from __future__ import annotations
 
+import json
 from collections import deque
 from pathlib import Path
 
@@ -156,6 +157,25 @@ class MujocoPlant(Plant):
     def _draw_noise(self) -> None:
         if self._noisy:
             self._noise = self._rng.normal(size=(self.n_fish, STATE_DIM)) * self.noise_std
+
+    def memory(self) -> dict[str, np.ndarray]:
+        """Adds the actuators' lag states, this period's sensor noise, the noise RNG's state
+        (JSON bytes) and the actions still queued by ``delay_steps``."""
+        rng = json.dumps(self._rng.bit_generator.state).encode()
+        return super().memory() | {
+            "act": self.data.act.copy(),
+            "noise": self._noise.copy(),
+            "rng": np.frombuffer(rng, dtype=np.uint8).copy(),
+            "queue": np.array(self._queue).reshape(self.delay_steps, self.n_fish, 2),
+        }
+
+    def restore(self, memory: dict[str, np.ndarray]) -> None:
+        super().restore(memory)
+        self.data.act[:] = memory["act"]
+        self.data.time = self.time
+        self._noise = np.array(memory["noise"], dtype=float)
+        self._rng.bit_generator.state = json.loads(bytes(memory["rng"]).decode())
+        self._queue = deque(np.array(memory["queue"], dtype=float))
 
     @property
     def tail_work(self) -> np.ndarray:
