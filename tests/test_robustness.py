@@ -1,10 +1,19 @@
-"""The robustness study's conditions and headline, on synthetic records (no episodes run)."""
+"""The robustness study's conditions (currents in four directions among them) and headline, on
+synthetic records (no episodes run)."""
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from fishmj.studies.robustness import EXACT, QUICK_GRID, Condition, conditions, sensitivity
+from fishmj.studies.robustness import (
+    EXACT,
+    FULL_GRID,
+    QUICK_GRID,
+    Condition,
+    conditions,
+    current_label,
+    sensitivity,
+)
 
 
 def test_every_new_knob_is_a_condition_and_its_nominal_is_the_calibrated_plant():
@@ -15,6 +24,20 @@ def test_every_new_knob_is_a_condition_and_its_nominal_is_the_calibrated_plant()
     assert conds["yaw damping asym -1"].knobs == {"yaw_damping_asym": -1.0}
     for nominal in ("drag 1x", "thrust gain 1", "moment gain 1", "yaw damping asym +0"):
         assert conds[nominal].knobs == {} and conds[nominal].plant == "mujoco"
+
+
+@pytest.mark.parametrize("grid, speeds", [(QUICK_GRID, (0.2,)), (FULL_GRID, (0.05, 0.1, 0.2))])
+def test_the_current_sweep_runs_every_speed_in_four_directions(grid, speeds):
+    """Issue 30: a current along +x, -x, +y and -y at each speed (quick: 0.2 m/s), still water
+    the calibrated plant itself."""
+    knobs = {c.label: c.knobs for c in conditions(grid) if c.axis == "current"}
+    expected = {"current 0 m/s": {}} | {
+        f"current {s:g} m/s {name}": {"current": [s * dx, s * dy]}
+        for s in speeds
+        for name, (dx, dy) in {"+x": (1, 0), "-x": (-1, 0), "+y": (0, 1), "-y": (0, -1)}.items()
+    }
+    assert knobs == expected
+    assert current_label((0.1, 0.1)) == "current 0.141 m/s 45 deg"
 
 
 def _record(cond: Condition, seed: int, task: str, score: float) -> dict:

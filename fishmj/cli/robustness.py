@@ -19,8 +19,8 @@ def add_parser(sub) -> None:
     p = add_command(
         sub,
         "robustness",
-        "sim-to-sim study: the shipped controllers on mujoco-exact, "
-        "mujoco and a grid of the mujoco plant's knobs; tables, heatmaps, JSON",
+        "sim-to-sim study: the shipped controllers on mujoco-exact, mujoco and a grid of the "
+        "mujoco plant's knobs; report.md (headline, heatmaps, a section per mismatch), JSON",
         run,
     )
     p.add_argument(

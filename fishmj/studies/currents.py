@@ -19,12 +19,11 @@ import numpy as np
 from fishmj.studies.cells import make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, text_table, write_json
-from fishmj.studies.robustness import QUICK_TIME_LIMITS
+from fishmj.studies.robustness import DIRECTIONS, QUICK_TIME_LIMITS, current
 
 TASK = "school/square"
 PLANT = "mujoco"
 SPEED = 0.2  # m/s
-DIRECTIONS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
 CONDITIONS = ("still", *DIRECTIONS)
 CONTROLLERS = ("nmpc", "nmpc+adapt", "pddpg", "pddpg+adapt", "los")
 SEEDS = 3
@@ -43,10 +42,7 @@ class Setup:
 
     def conditions(self) -> dict[str, dict]:
         """Condition label -> plant knobs: none in still water, else the current."""
-        return {"still": {}} | {
-            label: {"current": [self.speed * d[0], self.speed * d[1]]}
-            for label, d in DIRECTIONS.items()
-        }
+        return {"still": {}} | {d: {"current": list(current(self.speed, d))} for d in DIRECTIONS}
 
     def cells(self) -> list[tuple[str, dict]]:
         """(condition, cell) for every condition x controller x seed."""

@@ -1,6 +1,7 @@
 """Suite-style evaluation: every BENCHMARKING task x controller x seed on one plant, scored 0-1000
 (:mod:`fishmj.studies.cells`), aggregated with IQM, mean and probability of improvement and their
-95 % stratified-bootstrap CIs (:mod:`fishmj.studies.stats`), and performance profiles.
+95 % stratified-bootstrap CIs (:mod:`fishmj.studies.stats`), and performance profiles;
+``report.md`` leads with the aggregates.
 
 Aggregates need a controller's full (seeds, tasks) matrix: a controller with a failed cell is
 reported per task where it ran, listed under ``errors`` and left out of the aggregates.
@@ -20,7 +21,14 @@ from fishmj.files import atomic_write_text
 from fishmj.studies import plots, stats
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
-from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
+from fishmj.studies.report import (
+    first_errors,
+    flat_row,
+    group_mean,
+    markdown_table,
+    text_table,
+    write_json,
+)
 
 TASKS = tuple(f"{d}/{t}" for d, t in suite.BENCHMARKING)
 SEEDS = (5, 10)  # per task x controller: quick, full
@@ -141,13 +149,14 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
     report["table"] = table(s, matrices, result)
     atomic_write_text(out / "eval.txt", report["table"] + "\n")
     report["seconds"] = time.perf_counter() - t0
+    atomic_write_text(out / "report.md", markdown(report))
     write_json(out / "eval.json", report)
     return report
 
 
 def table(s: Setup, matrices: dict[str, np.ndarray], result: dict) -> str:
-    """Per-task mean scores (tasks x controllers), then IQM [95 % CI] per controller and
-    P(X > Y) [95 % CI] per ordered pair."""
+    """IQM [95 % CI] per controller (the headline), then per-task mean scores (tasks x
+    controllers) and P(X > Y) [95 % CI] per ordered pair."""
     agg = result["aggregate"]
     means = np.array(
         [
@@ -158,15 +167,65 @@ def table(s: Setup, matrices: dict[str, np.ndarray], result: dict) -> str:
             for j in range(len(s.tasks))
         ]
     )
-    lines = [text_table(f"{s.plant}, {s.seeds} seeds", s.tasks, list(matrices), means), ""]
+    lines = []
     for c in s.controllers:
         if c in agg:
             q = agg[c]["iqm"]
             lines.append(f"IQM {c:<12} {q['value']:6.0f}  [{q['ci_low']:.0f}, {q['ci_high']:.0f}]")
         else:
             lines.append(f"IQM {c:<12} (not aggregated: failed cells)")
+    lines += ["", text_table(f"{s.plant}, {s.seeds} seeds", s.tasks, list(matrices), means), ""]
     for p in result["probability_of_improvement"]:
         lines.append(
             f"P({p['x']} > {p['y']}) {p['value']:.2f}  [{p['ci_low']:.2f}, {p['ci_high']:.2f}]"
         )
+    return "\n".join(lines)
+
+
+def _ci(q: dict, fmt: str = ".0f") -> str:
+    return f"{q['value']:{fmt}} [{q['ci_low']:{fmt}}, {q['ci_high']:{fmt}}]"
+
+
+def markdown(report: dict) -> str:
+    """report.md: the headline (IQM and mean per controller, 95 % CIs) and the performance
+    profiles first, then the mean score per task and P(X > Y) per ordered pair."""
+    agg, controllers = report["aggregate"], report["controllers"]
+    head = [
+        [c, _ci(agg[c]["iqm"]), _ci(agg[c]["mean"])] if c in agg else [c, "failed cells", "–"]
+        for c in controllers
+    ]
+    per_task = {(r["task"], r["controller"]): r["score"] for r in report["per_task"]}
+    task_rows = [
+        [t, *(f"{per_task[(t, c)]:.0f}" if (t, c) in per_task else "–" for c in controllers)]
+        for t in report["tasks"]
+    ]
+    pairs = [
+        [f"P({p['x']} > {p['y']})", _ci(p, ".2f")] for p in report["probability_of_improvement"]
+    ]
+    lines = [
+        f"# Evaluation on {report['plant']}: {len(report['tasks'])} tasks x "
+        f"{len(controllers)} controllers x {report['seeds']} seeds",
+        "",
+        "## Headline",
+        "",
+        *markdown_table(["controller", "IQM [95% CI]", "mean [95% CI]"], head),
+        "",
+        f"Scores 0-1000 over every task and seed; stratified-bootstrap CIs "
+        f"({report['bootstrap_reps']} resamples).",
+        "",
+    ]
+    if "performance_profile" in report["files"]:
+        lines += ["![performance profiles](performance_profile.png)", ""]
+    lines += ["## Mean score per task", "", *markdown_table(["task", *controllers], task_rows), ""]
+    if pairs:
+        lines += [
+            "## Probability of improvement",
+            "",
+            *markdown_table(["pair", "P [95% CI]"], pairs),
+            "",
+        ]
+    lines += [
+        f"{report['n_cells']} cells ({report['n_errors']} failed) in {report['seconds']:.0f} s.",
+        "",
+    ]
     return "\n".join(lines)

@@ -1,4 +1,5 @@
-"""Figures of the studies (matplotlib, Agg): annotated score heatmaps and performance profiles."""
+"""Figures of the studies (matplotlib, Agg): annotated score heatmaps, performance profiles and
+one-sweep score plots."""
 
 from __future__ import annotations
 
@@ -91,5 +92,29 @@ def save_profiles(path: Path, taus: np.ndarray, curves: dict[str, tuple]) -> Pat
     ax.grid(alpha=0.3)
     ax.legend()
     fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+def save_sweep(
+    path: Path, title: str, labels: list[str], curves: dict[str, tuple], label: str = "score"
+) -> Path:
+    """One sweep's conditions along x, per name a (mean, lo, hi) triple of arrays drawn as
+    markers with interval bars (NaN: not drawn), names side by side, as a PNG."""
+    x = np.arange(len(labels), dtype=float)
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.6 * len(labels) + 3.0), 3.8), layout="constrained")
+    step = 0.6 / max(len(curves), 1)
+    for k, (name, (mean, lo, hi)) in enumerate(curves.items()):
+        mean, lo, hi = (np.asarray(a, dtype=float) for a in (mean, lo, hi))
+        err = np.nan_to_num(np.vstack([mean - lo, hi - mean]))
+        offset = (k - (len(curves) - 1) / 2) * step
+        ax.errorbar(x + offset, mean, yerr=err, marker="o", ms=4, lw=1, capsize=2, label=name)
+    long = max(len(s) for s in labels) > 6
+    ax.set_xticks(x, labels, rotation=30 if long else 0, ha="right" if long else "center")
+    ax.tick_params(axis="x", labelsize=8)
+    ax.set(title=title, ylabel=label)
+    ax.grid(axis="y", alpha=0.3)
+    fig.legend(loc="outside lower center", ncols=min(len(curves), 3), fontsize=8)
+    fig.savefig(path, dpi=110)  # the constrained layout fits it: no tight-bbox pass
     plt.close(fig)
     return path

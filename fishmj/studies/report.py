@@ -1,4 +1,5 @@
-"""Shared pieces of study reports: per-cell rows, grouping, text tables, the JSON file."""
+"""Shared pieces of study reports: per-cell rows, grouping, text and markdown tables, the JSON
+file."""
 
 from __future__ import annotations
 
@@ -80,6 +81,15 @@ def text_table(
         cells = [fmt.format(v) if np.isfinite(v) else "-" for v in vals]
         lines.append(f"{r:<{w0}}  " + "  ".join(f"{c:>{w}}" for c, w in zip(cells, widths)))
     return "\n".join(lines)
+
+
+def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    """A markdown table's lines: the header, its rule, the rows."""
+    return [
+        "| " + " | ".join(header) + " |",
+        "|" + "---|" * len(header),
+        *("| " + " | ".join(r) + " |" for r in rows),
+    ]
 
 
 def write_json(path: Path, obj: dict) -> Path:

@@ -2,25 +2,28 @@
 
 Conditions: the zero-mismatch twin ``mujoco-exact``, the calibrated ``mujoco`` plant, and
 one-knob-family sweeps of the ``mujoco`` plant around it: mass x damping (a full 3 x 3 grid),
-a water current along +x, a first-order actuator lag, Gaussian sensor noise of one std on
-every state component (SI units; the plant's noise RNG seeded by the cell's seed), quadratic
-drag, thrust and yaw-moment gain errors and asymmetric yaw damping (:class:`fishmj.mjcf.Knobs`).
-The nominal value of each sweep is the calibrated plant itself (one cell, shared). Each
-condition runs every task x controller x seed. Controllers by default are what ships
-(:data:`CONTROLLERS`): the shipped leader with the default follower (``pddpg``) and with the
-paper-faithful follower (``pddpg+paper``), NMPC, LOS, and the online current estimate
-(``+adapt``) of NMPC and PDDPG.
+a water current at each speed along +x, -x, +y and -y (the knob takes any (vx, vy)), a
+first-order actuator lag, Gaussian sensor noise of one std on every state component (SI units;
+the plant's noise RNG seeded by the cell's seed), quadratic drag, thrust and yaw-moment gain
+errors and asymmetric yaw damping (:class:`fishmj.mjcf.Knobs`). The nominal value of each
+sweep is the calibrated plant itself (one cell, shared). Each condition runs every task x
+controller x seed. Controllers by default are what ships (:data:`CONTROLLERS`): the shipped
+leader with the default follower (``pddpg``) and with the paper-faithful follower
+(``pddpg+paper``), NMPC, LOS, and the online current estimate (``+adapt``) of NMPC and PDDPG.
 
 Headline per controller (:func:`sensitivity`): the mean score on each distinct condition with a
 95% t-interval over seeds (each seed's mean over the tasks), the mean over the MuJoCo conditions
 (interval likewise), the worst condition, and the drops of both from the exact twin relative
-to it.
+to it. ``report.md`` (:mod:`fishmj.studies.robustness_report`) leads with that headline and the
+heatmaps, then has a section per kind of mismatch.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,7 +32,7 @@ from scipy import stats
 
 from fishmj.controllers import parse_spec
 from fishmj.files import atomic_write_text
-from fishmj.studies import plots
+from fishmj.studies import plots, robustness_report
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
@@ -37,10 +40,34 @@ from fishmj.studies.report import first_errors, flat_row, group_mean, text_table
 TASKS = ("fish/cruise", "fish/circle", "school/square")
 CONTROLLERS = ("pddpg", "pddpg+paper", "nmpc", "los", "nmpc+adapt", "pddpg+adapt")
 QUICK_TIME_LIMITS = {"fish/cruise": 20.0, "fish/circle": 20.0, "school/square": 25.0}
+DIRECTIONS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
+
+
+def current(speed: float, direction: str) -> tuple[float, float]:
+    """The water velocity (vx, vy), m/s, of ``speed`` along one of :data:`DIRECTIONS`."""
+    dx, dy = DIRECTIONS[direction]
+    return (speed * dx, speed * dy)
+
+
+def currents(speeds: tuple[float, ...]) -> tuple[tuple[float, float], ...]:
+    """Still water, then each of ``speeds`` in every one of :data:`DIRECTIONS`."""
+    return ((0.0, 0.0), *(current(s, d) for s in speeds for d in DIRECTIONS))
+
+
+def current_label(velocity: tuple[float, float]) -> str:
+    """A condition's name for a current: its speed and direction (+x ... -y, else degrees)."""
+    speed = math.hypot(*velocity)
+    if speed == 0:
+        return "current 0 m/s"
+    named = (d for d in DIRECTIONS if np.allclose(current(speed, d), velocity))
+    direction = next(named, f"{math.degrees(math.atan2(velocity[1], velocity[0])):.0f} deg")
+    return f"current {speed:.3g} m/s {direction}"
+
+
 FULL_GRID = {
     "mass": (0.7, 1.0, 1.3),
     "damping": (0.5, 1.0, 2.0),
-    "current": (0.0, 0.05, 0.1, 0.2),
+    "current": currents((0.05, 0.1, 0.2)),
     "lag": (0.0, 0.1, 0.2, 0.3),
     "noise": (0.0, 0.02, 0.05, 0.1),
     "drag": (0.5, 0.75, 1.0, 1.5, 2.0),
@@ -49,7 +76,7 @@ FULL_GRID = {
     "yaw_asym": (-1.0, -0.5, 0.0, 0.5, 1.0),
 }
 QUICK_GRID = FULL_GRID | {
-    "current": (0.0, 0.1, 0.2),
+    "current": currents((0.2,)),
     "lag": (0.0, 0.15, 0.3),
     "noise": (0.0, 0.05, 0.1),
     "drag": (0.5, 1.0, 2.0),
@@ -57,15 +84,15 @@ QUICK_GRID = FULL_GRID | {
     "moment_gain": (0.7, 1.0, 1.3),
     "yaw_asym": (-1.0, 0.0, 1.0),
 }
-# one-knob sweeps: axis -> (knob, its nominal value, label format, grid value -> knob value)
+# one-knob sweeps: axis -> (knob, its nominal value, grid value -> label, grid value -> knob value)
 SWEEPS = {
-    "current": ("current", 0.0, "current {:g} m/s", lambda c: [c, 0.0]),
-    "lag": ("tau_s", 0.0, "lag {:g} s", float),
-    "noise": ("noise_std", 0.0, "noise {:g}", float),
-    "drag": ("drag_scale", 1.0, "drag {:g}x", float),
-    "thrust_gain": ("thrust_gain", 1.0, "thrust gain {:g}", float),
-    "moment_gain": ("moment_gain", 1.0, "moment gain {:g}", float),
-    "yaw_asym": ("yaw_damping_asym", 0.0, "yaw damping asym {:+g}", float),
+    "current": ("current", (0.0, 0.0), current_label, list),
+    "lag": ("tau_s", 0.0, "lag {:g} s".format, float),
+    "noise": ("noise_std", 0.0, "noise {:g}".format, float),
+    "drag": ("drag_scale", 1.0, "drag {:g}x".format, float),
+    "thrust_gain": ("thrust_gain", 1.0, "thrust gain {:g}".format, float),
+    "moment_gain": ("moment_gain", 1.0, "moment gain {:g}".format, float),
+    "yaw_asym": ("yaw_damping_asym", 0.0, "yaw damping asym {:+g}".format, float),
 }
 AXES = ("plant", "mass_damping", *SWEEPS)
 EXACT = "mujoco-exact"
@@ -96,7 +123,7 @@ def conditions(grid: dict) -> list[Condition]:
             out.append(Condition("mass_damping", f"mass {m:g} damping {d:g}", knobs=knobs))
     for axis, (knob, nominal, label, value) in SWEEPS.items():
         out += [
-            Condition(axis, label.format(v), knobs={knob: value(v)} if v != nominal else {})
+            Condition(axis, label(v), knobs={knob: value(v)} if v != nominal else {})
             for v in grid[axis]
         ]
     return out
@@ -173,14 +200,22 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
         labelled, lambda r: (r["cell"]["task"], r["cell"]["controller"], r["condition"].label)
     )
     conds = list({c.label: c for c, _ in pairs}.values())
+    same = same_plant(conds)
     report = {
         "study": "robustness",
         "tasks": s.tasks,
         "controllers": s.controllers,
         "seeds": s.seeds,
+        "level": LEVEL,
         "time_limits": s.time_limits,
         "grid": s.grid,
         "axes": s.axes,
+        "conditions": [
+            {"axis": c.axis, "label": c.label, "plant": c.plant, "knobs": c.knobs}
+            | {"counted_as": same[c.label]}
+            for c in conds
+        ],
+        "n_mujoco_conditions": len({same[c.label] for c in conds if c.plant != EXACT}),
         "n_cells": len({r["key"] for r in records}),
         "n_errors": sum(1 for r in {r["key"]: r for r in records}.values() if r["error"]),
         "errors": first_errors(records),
@@ -204,13 +239,15 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
     report["sensitivity"] = sensitivity(labelled)
     report["n_p"] = n_p_effect(report["sensitivity"])
     report["findings"] = findings(report)
-    report["files"] = {k: str(v) for k, v in figures(s, conds, means, out).items()}
-    report["tables"] = tables(s, conds, means) + [headline_table(report["sensitivity"])]
+    files = figures(s, conds, means, out) | robustness_report.figures(report, out)
+    report["files"] = {k: str(v) for k, v in files.items()}
+    report["tables"] = [headline_table(report["sensitivity"]), *tables(s, conds, means)]
     atomic_write_text(
         out / "robustness.txt",
         "\n\n".join(report["tables"]) + "\n\n" + "\n".join(report["findings"]) + "\n",
     )
     report["seconds"] = time.perf_counter() - t0
+    atomic_write_text(out / "report.md", robustness_report.markdown(report))
     write_json(out / "robustness.json", report)
     return report
 
@@ -282,6 +319,13 @@ def _identity(plant: str, knobs: dict) -> str:
     return json.dumps([plant, knobs], sort_keys=True)
 
 
+def same_plant(conds: Iterable[Condition]) -> dict[str, str]:
+    """Each condition's label -> the first label of ``conds`` over the same plant (under which
+    the headline counts it)."""
+    first: dict[str, str] = {}
+    return {c.label: first.setdefault(_identity(c.plant, c.knobs), c.label) for c in conds}
+
+
 def mean_ci(values: list[float], level: float = LEVEL) -> dict[str, float]:
     """Mean of ``values`` with its two-sided t-interval (NaN bounds for fewer than two)."""
     x = np.asarray(values, dtype=float)
@@ -307,13 +351,12 @@ def sensitivity(labelled: list[dict]) -> dict[str, dict]:
     A seed's score is its mean over the tasks; conditions over one plant count once (the
     first label)."""
     by: dict[str, dict[str, dict[int, list[float]]]] = {}
-    labels: dict[str, str] = {}
+    same = same_plant(rec["condition"] for rec in labelled)
     for rec in labelled:
         if rec["result"] is None:
             continue
-        cond, cell = rec["condition"], rec["cell"]
-        label = labels.setdefault(_identity(cond.plant, cond.knobs), cond.label)
-        seeds = by.setdefault(cell["controller"], {}).setdefault(label, {})
+        cell = rec["cell"]
+        seeds = by.setdefault(cell["controller"], {}).setdefault(same[rec["condition"].label], {})
         seeds.setdefault(cell["seed"], []).append(rec["result"]["score"])
     out = {}
     for ctrl, conds in by.items():
@@ -399,15 +442,12 @@ def findings(report: dict) -> list[str]:
     if scored:
         best = max(scored, key=lambda c: sens[c]["mean_mujoco_conditions"])
         worst = min(scored, key=lambda c: sens[c]["worst"])
-        n_conditions = len(
-            {_identity(r["plant"], r["knobs"]) for r in report["table"] if r["plant"] != EXACT}
-        )
         b = sens[best]
         change = _score(b["mean_mujoco_conditions"] - b["exact"], "+.0f")
         second = (
-            f"Over the {n_conditions} distinct MuJoCo conditions the best mean score is "
-            f"{best}'s {b['mean_mujoco_conditions']:.0f} ({change} from the twin), and "
-            f"the lowest condition mean is {worst}'s {sens[worst]['worst']:.0f} under "
+            f"Over the {report['n_mujoco_conditions']} distinct MuJoCo conditions the best "
+            f"mean score is {best}'s {b['mean_mujoco_conditions']:.0f} ({change} from the "
+            f"twin), and the lowest condition mean is {worst}'s {sens[worst]['worst']:.0f} under "
             f"{sens[worst]['worst_condition']}."
         )
     else:
