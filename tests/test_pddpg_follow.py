@@ -81,7 +81,10 @@ def test_follow_episodes_do_not_end_at_the_target():
     assert not any(ended[:-1]) and ended[-1]
 
 
-RANDOMISED = {"time_limit": 4.0, "randomise": "mass_scale=0.8:1.2,current=0:0.2,tau_s=0:0.2,noise_std=0:0.02"}
+RANDOMISED = {
+    "time_limit": 4.0,
+    "randomise": "mass_scale=0.8:1.2,current=0:0.2,tau_s=0:0.2,noise_std=0:0.02",
+}
 
 
 @pytest.mark.parametrize(
