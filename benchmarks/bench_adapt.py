@@ -1,11 +1,12 @@
-"""What ``+adapt`` costs per control period: the current estimator alone, and NMPC and PDDPG
-with and without it, in closed loop in a 0.2 m/s current along +x.
+"""What ``+adapt`` costs per control period: the estimator alone (the current; ``=full``: and
+the mass scale), and NMPC and PDDPG with and without it, in closed loop in a 0.2 m/s current
+along +x.
 
 The plant is the analytic model in the current (``fishmj.dynamics.rk4_step(..., current=)``);
 the fish goes through the five fixed targets of ``bench_nmpc.py`` (``--hold`` steps each).
 Per controller: median and p95 wall-clock ms per ``act`` call (the estimator's update included
-with ``+adapt``), CPU ms (this thread's), and the estimate's error at the end. Prints a table,
-then one JSON line with the machine.
+with ``+adapt``), CPU ms (this thread's), and the current estimate's error at the end. Prints
+a table, then one JSON line with the machine.
 """
 
 from __future__ import annotations
@@ -24,11 +25,11 @@ from bench_nmpc import FIXPOINTS, START  # noqa: E402
 from machine import machine_info  # noqa: E402
 
 from fishmj.controllers import controller_from_spec  # noqa: E402
-from fishmj.controllers.adapt import CurrentEstimator  # noqa: E402
+from fishmj.controllers.adapt import OnlineEstimator  # noqa: E402
 from fishmj.dynamics import rk4_step  # noqa: E402
 
 CURRENT = np.array([0.2, 0.0])
-SPECS = ("nmpc", "nmpc+adapt", "pddpg", "pddpg+adapt")
+SPECS = ("nmpc", "nmpc+adapt", "nmpc+adapt=full", "pddpg", "pddpg+adapt", "pddpg+adapt=full")
 
 
 def closed_loop(spec: str, steps: int, hold: int) -> dict:
@@ -54,9 +55,9 @@ def closed_loop(spec: str, steps: int, hold: int) -> dict:
     }
 
 
-def estimator_us(steps: int) -> dict:
+def estimator_us(steps: int, mass: bool) -> dict:
     """Median and p95 microseconds of one estimator update (observe + applied)."""
-    est, state, times = CurrentEstimator(), START.copy(), []
+    est, state, times = OnlineEstimator(mass=mass), START.copy(), []
     for k in range(steps):
         action = np.array([4.0 + 2.0 * np.sin(0.3 * k), 2.0 * np.sin(0.5 * k)])
         t0 = time.perf_counter()
@@ -77,15 +78,18 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.ERROR, stream=sys.stderr)
 
-    est = estimator_us(args.steps)
+    est = {mode: estimator_us(args.steps, mode == "full") for mode in ("current", "full")}
     rows = [closed_loop(spec, args.steps, args.hold) for spec in SPECS]
-    print(f"current estimator update: median {est['median_us']:.0f} us, p95 {est['p95_us']:.0f} us")
+    for mode, e in est.items():
+        print(
+            f"estimator update ({mode}): median {e['median_us']:.0f} us, p95 {e['p95_us']:.0f} us"
+        )
     print(f"closed loop in a {CURRENT[0]:g} m/s current, ms per control period (wall; cpu median)")
-    print(f"{'controller':<14}{'median':>9}{'p95':>9}{'cpu med':>9}{'|c - c^| m/s':>14}")
+    print(f"{'controller':<18}{'median':>9}{'p95':>9}{'cpu med':>9}{'|c - c^| m/s':>14}")
     for r in rows:
         err = r["estimate_error_m_s"]
         print(
-            f"{r['controller']:<14}{r['median_ms']:>9.3f}{r['p95_ms']:>9.3f}"
+            f"{r['controller']:<18}{r['median_ms']:>9.3f}{r['p95_ms']:>9.3f}"
             f"{r['cpu_median_ms']:>9.3f}{'-' if err is None else f'{err:.4f}':>14}"
         )
     print(

@@ -15,9 +15,9 @@ For a plant that *is* eqs (5)-(7) the second stage is exact; for the MuJoCo plan
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from fishmj.dynamics import rk4_step
 from fishmj.geometry import POOL_SIZE
@@ -82,6 +82,21 @@ def collect(plant: Plant, seed: int = 0, segments: int = 12, steps: int = 60) ->
     return Transitions(np.array(before), np.array(acts), np.array(after), plant.dt)
 
 
+def period_error(
+    before: np.ndarray,
+    actions: np.ndarray,
+    after: np.ndarray,
+    params: FishParams,
+    dt: float,
+    substeps: int = 1,
+    current: Any = None,
+) -> np.ndarray:
+    """The model's one-period prediction error, predicted minus observed (..., 6): what
+    :func:`fit` minimises offline over a run and ``+adapt``'s estimator
+    (:mod:`fishmj.controllers.adapt`) online, one period at a time (in the water ``current``)."""
+    return rk4_step(before, actions, params, dt, substeps, current) - after
+
+
 def linear_guess(tr: Transitions) -> np.ndarray:
     """theta from eqs (5)-(7) at midpoint states and finite-difference derivatives."""
     mid = 0.5 * (tr.before + tr.after)
@@ -103,13 +118,14 @@ def linear_guess(tr: Transitions) -> np.ndarray:
 
 def fit(tr: Transitions, substeps: int = 4) -> FishParams:
     """Least-squares 3-DOF parameters for ``tr`` (linear guess, then one-step RK4 refinement)."""
+    from scipy.optimize import least_squares  # late: scipy.optimize loads slowly
+
     scale = np.std(tr.after[:, 3:] - tr.before[:, 3:], axis=0)
 
     def residual(log_theta: np.ndarray) -> np.ndarray:
-        pred = rk4_step(
-            tr.before, tr.actions, FishParams.from_array(np.exp(log_theta)), tr.dt, substeps
-        )
-        return ((pred[:, 3:] - tr.after[:, 3:]) / scale).ravel()
+        params = FishParams.from_array(np.exp(log_theta))
+        err = period_error(tr.before, tr.actions, tr.after, params, tr.dt, substeps)
+        return (err[:, 3:] / scale).ravel()
 
     guess = np.abs(linear_guess(tr)) + 1e-6
     sol = least_squares(residual, np.log(guess), method="lm", xtol=1e-12, ftol=1e-12)
@@ -119,7 +135,7 @@ def fit(tr: Transitions, substeps: int = 4) -> FishParams:
 def prediction_rms(tr: Transitions, params: FishParams, substeps: int = 4) -> dict[str, float]:
     """RMS one-period prediction error of (u, v, r) by eqs (5)-(7) with ``params``: what the
     3-DOF model cannot explain of the plant (zero for the model itself)."""
-    err = rk4_step(tr.before, tr.actions, params, tr.dt, substeps)[:, 3:] - tr.after[:, 3:]
+    err = period_error(tr.before, tr.actions, tr.after, params, tr.dt, substeps)[:, 3:]
     return dict(zip(("u", "v", "r"), np.sqrt(np.mean(err**2, axis=0)).tolist()))
 
 

@@ -1,5 +1,6 @@
 """``+adapt``: the model in a water current (every backend, still water bit for bit), the online
-current estimator, and ``nmpc+adapt`` / ``pddpg+adapt`` through the spec grammar and the CLI."""
+estimator of the current and the mass scale, ``nmpc+adapt`` / ``pddpg+adapt`` (and ``=full``)
+through the spec grammar and the CLI, and PDDPG's aim in the water."""
 
 import json
 
@@ -11,8 +12,9 @@ from scipy.integrate import solve_ivp
 
 from fishmj.cli import main
 from fishmj.controllers import controller_from_spec, parse_spec
-from fishmj.controllers.adapt import CurrentEstimator
+from fishmj.controllers.adapt import OnlineEstimator
 from fishmj.controllers.nmpc import NMPCController
+from fishmj.controllers.pddpg.observation import upstream_target
 from fishmj.dynamics import rk4_hold, rk4_step
 from fishmj.errors import InputError
 from fishmj.params import TABLE1 as P
@@ -78,14 +80,18 @@ def test_a_current_matches_the_ground_velocity_reference_on_every_backend():
     assert np.allclose(looped, got, atol=1e-12)
 
 
-def run_estimator(current, noise, periods=80, seed=0):
+def run_estimator(current, noise, periods=80, seed=0, mass=None):
+    """The estimator after ``periods`` of the analytic fish in ``current`` under varying thrust
+    and moment (with ``mass``, the fish's inertias that many times Table 1's, and the mass
+    scale estimated too)."""
     rng = np.random.default_rng(seed)
-    est, s = CurrentEstimator(), np.zeros(6)
+    est, s = OnlineEstimator(mass=mass is not None), np.zeros(6)
+    params = P if mass is None else P.scaled(mass=mass)
     for k in range(periods):
         est.observe(s + noise * rng.standard_normal(6))
         a = np.array([4 + 2 * np.sin(0.3 * k), 2 * np.sin(0.5 * k)])
         est.applied(a)
-        s = rk4_step(s, a, current=current)
+        s = rk4_step(s, a, params, current=current)
     return est
 
 
@@ -96,21 +102,37 @@ def test_the_estimator_recovers_a_known_current(current, noise):
     assert np.abs(run_estimator(current, noise).current - current).max() < tolerance
 
 
+@pytest.mark.parametrize("mass", [1.3, 0.7])
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_the_estimator_recovers_a_known_current_and_mass_scale(mass, noise):
+    est = run_estimator(CURRENT, noise, mass=mass)
+    assert np.abs(est.current - CURRENT).max() < (0.02 if noise else 0.01)
+    assert abs(est.mass_scale - mass) < 0.02 * mass
+    assert est.params == P.scaled(mass=est.mass_scale)
+    still = run_estimator((0.0, 0.0), 0.0, mass=1.0)
+    assert np.abs(still.current).max() < 1e-9 and abs(still.mass_scale - 1) < 1e-9
+
+
 def test_the_estimator_stays_at_zero_in_still_water_and_round_trips_its_memory():
     est = run_estimator((0.0, 0.0), 0.0)
     assert np.abs(est.current).max() < 1e-9
     moved = run_estimator(CURRENT, 0.0, periods=10)
-    back = CurrentEstimator()
+    back = OnlineEstimator()
     back.restore(moved.memory())
     assert np.array_equal(back.current, moved.current)
     assert np.array_equal(back.memory(), moved.memory(), equal_nan=True)
     with pytest.raises(InputError, match="adapt memory"):
         back.restore(np.zeros(3))
+    moved = run_estimator(CURRENT, 0.0, periods=10, mass=1.3)
+    back = OnlineEstimator(mass=True)
+    back.restore(moved.memory())
+    assert moved.memory().size == 17 and back.mass_scale == moved.mass_scale
+    assert np.array_equal(back.memory(), moved.memory(), equal_nan=True)
 
 
 def test_nmpc_adapt_plans_in_the_estimated_current():
     ctrl = NMPCController(adapt=True, compile=False, rescue=None)
-    ctrl.estimator.current = np.array([0.1, -0.2])
+    ctrl.estimator.theta = np.array([0.1, -0.2])
     ctrl.act(STATE, np.array([2.0, 1.0]))
     X, U = ctrl.predicted()
     assert np.abs(X[1] - rk4_step(X[0], U[0], current=ctrl.estimator.current)).max() < 1e-9
@@ -118,19 +140,53 @@ def test_nmpc_adapt_plans_in_the_estimated_current():
     assert ctrl.config.n_p == NMPCController().config.n_p + 2
 
 
+def test_nmpc_adapt_full_plans_with_the_estimated_mass_scale():
+    ctrl = controller_from_spec("nmpc+adapt=full")
+    ctrl.estimator.theta = np.array([0.1, -0.2, np.log(1.3)])
+    ctrl.act(STATE, np.array([2.0, 1.0]))
+    X, U = ctrl.predicted()
+    heavy = rk4_step(X[0], U[0], ctrl.model_params(), current=(0.1, -0.2))
+    assert ctrl.model_params() == P.scaled(mass=1.3)
+    assert np.abs(X[1] - heavy).max() < 1e-9
+    assert np.abs(X[1] - rk4_step(X[0], U[0], current=(0.1, -0.2))).max() > 1e-4
+    assert ctrl.config.n_p == NMPCController().config.n_p + 3
+
+
+def test_upstream_target_heads_so_that_the_water_carries_the_fish_onto_its_line():
+    states = np.array([[1.0, 1.0, 0.3, 0.2, 0.0, 0.0], [4.0, 2.0, 2.0, 0.1, 0.0, 0.0]])
+    targets = np.array([[5.0, 1.0], [4.0, 6.0]])
+    current = np.array([[0.0, 0.2], [0.15, -0.1]])
+    aim = upstream_target(states, targets, current, 0.35, horizon=np.inf)
+    assert np.allclose(np.hypot(*(aim - states[:, :2]).T), np.hypot(*(targets - states[:, :2]).T))
+    heading = (aim - states[:, :2]) / np.hypot(*(aim - states[:, :2]).T)[:, None]
+    ground = 0.35 * heading + current  # through the water at 0.35 m/s, carried by c
+    line = targets - states[:, :2]
+    assert np.allclose(ground[:, 0] * line[:, 1] - ground[:, 1] * line[:, 0], 0, atol=1e-12)
+    assert np.all(np.sum(ground * line, axis=1) > 0)
+    assert np.allclose(upstream_target(states, targets, np.zeros((2, 2)), 0.35), targets)
+    capped = upstream_target(states, targets, current, 0.35, horizon=1.0)
+    assert np.all(np.abs(capped - targets).sum(1) < np.abs(aim - targets).sum(1))
+
+
 def test_adapt_is_an_option_of_nmpc_and_pddpg_only():
     assert controller_from_spec("nmpc").estimator is None
     assert controller_from_spec("pddpg+adapt=off").estimator is None
     for text in ("nmpc+adapt", "pddpg+adapt"):
-        assert controller_from_spec(text).estimator is not None
-        assert str(parse_spec(text + "=on")) == text
+        assert controller_from_spec(text).estimator.n == 2
+        assert str(parse_spec(text + "=on")) == str(parse_spec(text + "=current")) == text
+        assert controller_from_spec(text + "=full").estimator.n == 3
+        assert str(parse_spec(text + "=full")) == text + "=full"
+    assert str(parse_spec("pddpg+adapt=off")) == "pddpg+adapt=off"
     with pytest.raises(InputError, match="los has no option 'adapt'"):
         parse_spec("los+adapt")
+    with pytest.raises(InputError, match=r"\+adapt expects current or full or off"):
+        parse_spec("nmpc+adapt=2")
     pddpg = controller_from_spec("pddpg+adapt")
     assert pddpg.memory().size == 7 + 13
+    assert controller_from_spec("pddpg+adapt=full").memory().size == 7 + 17
 
 
-@pytest.mark.parametrize("spec", ["nmpc+adapt", "pddpg+adapt"])
+@pytest.mark.parametrize("spec", ["nmpc+adapt", "pddpg+adapt", "pddpg+adapt=full"])
 def test_adapt_runs_through_the_cli(spec, capsys, monkeypatch):
     argv = ["run", "school/square", "--controller", spec, "--plant", "mujoco"]
     argv += ["--plant-arg", "current=0.2,0", "--task-arg", "time_limit=3", "--json"]

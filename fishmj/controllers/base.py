@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fishmj.actuators import Role, action_bounds
-from fishmj.controllers.adapt import CurrentEstimator
+from fishmj.controllers.adapt import OnlineEstimator
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.params import TABLE1, FishParams
@@ -32,7 +32,7 @@ class Controller(ABC):
     :class:`StepStats`; subclasses implement ``_act`` (and may fill ``_last_iterations`` /
     ``_last_status``). A model-based controller with ``+adapt`` sets ``estimator``
     (:mod:`fishmj.controllers.adapt`): every accepted state and recorded action feed it, and
-    :meth:`water_current` is its estimate for the controller's model.
+    :meth:`water_current` and :meth:`model_params` are its estimates for the controller's model.
     """
 
     name: str = "controller"
@@ -48,7 +48,7 @@ class Controller(ABC):
         self._last_iterations = 0
         self._last_status = "ok"
         self.leader: np.ndarray | None = None  # the leader's state of the current act()
-        self.estimator: CurrentEstimator | None = None  # +adapt
+        self.estimator: OnlineEstimator | None = None  # +adapt
 
     def reset(self) -> None:
         """Forget the previous episode (warm starts, filters, statistics)."""
@@ -59,6 +59,10 @@ class Controller(ABC):
     def water_current(self) -> np.ndarray | None:
         """The estimated water current (2,) for the model (None: no ``+adapt``, still water)."""
         return None if self.estimator is None else self.estimator.current
+
+    def model_params(self) -> FishParams:
+        """The model's parameters: ``params``, scaled by the estimate with ``+adapt=full``."""
+        return self.params if self.estimator is None else self.estimator.params
 
     def memory(self) -> np.ndarray:
         """What the controller carries from one step to the next that changes its actions, as

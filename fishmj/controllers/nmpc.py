@@ -23,9 +23,11 @@ At a fixed target the fish, which cannot swim backwards or sideways, spirals in 
 turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
 vehicle to a point); the fix-point test bounds that distance.
 
-Adaptation (``adapt=True``, the spec's ``nmpc+adapt``): the OCP's model steps in the water
-current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion, a parameter
-of the NLP updated every control period (:mod:`fishmj.controllers.nmpc_problem`).
+Adaptation (``adapt``, the spec's ``nmpc+adapt``): the OCP's model steps in the water
+current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion, and with
+``adapt="full"`` (``nmpc+adapt=full``) its inertias are scaled by the estimated k_m,
+parameters of the NLP updated every control period
+(:mod:`fishmj.controllers.nmpc_problem`).
 
 A failed solve never escapes the control loop: after the rescue solver (below) fails too, the
 controller applies the shifted previous solution (or, with none left, zero thrust and zero
@@ -40,7 +42,7 @@ import logging
 import casadi as ca
 import numpy as np
 
-from fishmj.controllers.adapt import CurrentEstimator
+from fishmj.controllers.adapt import adapt_mode, make_estimator
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.nmpc_problem import OCPConfig
 from fishmj.controllers.nmpc_solvers import make_solver
@@ -77,8 +79,9 @@ class NMPCController(Controller):
     cold start with the target behind the fish, and IPOPT's solution then warm-starts it.
 
     Controllers built with equal settings share one compiled solver and keep their own warm
-    starts, so a school of followers is a list of these. ``adapt`` puts the estimated water
-    current into the OCP (module docstring).
+    starts, so a school of followers is a list of these. ``adapt`` (True or ``"current"``,
+    ``"full"``) puts the estimated water current, and the mass scale, into the OCP (module
+    docstring).
     """
 
     name = "nmpc"
@@ -100,10 +103,10 @@ class NMPCController(Controller):
         compile: bool | None = None,
         target_motion: str = "static",
         jump_distance: float = 0.5,
-        adapt: bool = False,
+        adapt: bool | str = False,
     ):
         super().__init__(role, params, dt)
-        self.estimator = CurrentEstimator(params, self.dt) if adapt else None
+        self.estimator = make_estimator(adapt, params, self.dt)
         self.config = OCPConfig(
             params,
             self.dt,
@@ -114,7 +117,7 @@ class NMPCController(Controller):
             tuple(self.low.tolist()),
             tuple(self.high.tolist()),
             int(substeps),
-            current=bool(adapt),
+            adapt=adapt_mode(adapt),
         )
         if target_motion not in ("static", "constant-velocity"):
             raise InputError(
@@ -152,10 +155,9 @@ class NMPCController(Controller):
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         w0 = self._initial_guess(state)
-        water = self.water_current()
         p = np.concatenate(
             [state, target, self._target_velocity(target), [heading_reference(state, target)]]
-            + ([] if water is None else [water])
+            + self._adapted()
         )
         sol, why, self._last_iterations = self._solve(self._solver, w0, p)
         if sol is None and self.rescue is not None:
@@ -184,6 +186,14 @@ class NMPCController(Controller):
         self._w, self._lam_x = self._shift(w), self._shift(self._lam_x)
         self._lam_g = np.concatenate([self._lam_g[STATE_DIM:], self._lam_g[-STATE_DIM:]])
         return action
+
+    def _adapted(self) -> list[np.ndarray]:
+        """The estimates that end the NLP's parameters: none, the current, or it and the
+        mass scale (``adapt``)."""
+        est = self.estimator
+        if est is None:
+            return []
+        return [est.current] + ([[est.mass_scale]] if self.config.adapt == "full" else [])
 
     def _solve(
         self, solver: ca.Function, w0: np.ndarray, p: np.ndarray

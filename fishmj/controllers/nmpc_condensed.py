@@ -39,8 +39,8 @@ from scipy.linalg.lapack import dpotrf, dpotrs
 from scipy.optimize import lsq_linear
 
 from fishmj.controllers.codegen import Buffered, compiler, maybe_compiled
-from fishmj.controllers.nmpc_problem import OCPConfig, objective
-from fishmj.dynamics import ACTION_DIM, STATE_DIM, rk4_step
+from fishmj.controllers.nmpc_problem import N_PARAMS, OCPConfig, objective
+from fishmj.dynamics import ACTION_DIM, STATE_DIM
 
 _ARMIJO = 1e-4
 _MIN_STEP = 1e-4  # smallest line-search step before the solve is declared failed
@@ -58,14 +58,14 @@ def condensed_functions(cfg: OCPConfig) -> tuple[ca.Function, ca.Function, ca.Fu
     its gradient and Hessian), ``gradient(u, p) -> (f, g)`` and ``rollout(u, p) -> X``, the
     predicted states (6, T + 1)."""
     x, a = ca.SX.sym("x", STATE_DIM), ca.SX.sym("a", ACTION_DIM)
-    c = [ca.SX.sym("c", 2)] if cfg.current else []  # the water current, +adapt
-    step = ca.Function("rk4", [x, a, *c], [rk4_step(x, a, cfg.params, cfg.dt, cfg.substeps, *c)])
+    q = [ca.SX.sym("c", cfg.n_adapted)] if cfg.n_adapted else []  # +adapt's estimates
+    step = ca.Function("rk4", [x, a, *q], [cfg.step(x, a, *q)])
     u, p = ca.MX.sym("u", ACTION_DIM * cfg.horizon), ca.MX.sym("p", cfg.n_p)
-    water = [cfg.water(p)] if cfg.current else []
+    adapted = [p[N_PARAMS:]] if cfg.n_adapted else []
     acts = ca.vertsplit(u, ACTION_DIM)
     states = [p[:STATE_DIM]]
     for ak in acts:
-        states.append(step(states[-1], ak, *water))
+        states.append(step(states[-1], ak, *adapted))
     f = objective(cfg, states, acts, p)
     H, g = ca.hessian(f, u)
     # expanded to SX: straight-line code, faster compiled (the Hessian: 45 -> 25 us, 17 with

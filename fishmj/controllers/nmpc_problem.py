@@ -16,14 +16,16 @@ Decision vector ``w = (s_0, a_0, s_1, a_1, ..., s_T)`` (stage-interleaved, which
 matrix banded for the sparse QP solver); parameters
 ``p = (s_measured (6), target (2), target velocity (2), phi_d)``: the position reference of stage
 k is ``target + k dt velocity`` (a velocity of zero is the paper's setpoint stabilisation). With
-``current`` (``nmpc+adapt``) ``p`` ends with the estimated water current (c_x, c_y), which the
-RK4 model steps in (:mod:`fishmj.dynamics`): a different NLP, so different generated C and its
+``adapt`` (``nmpc+adapt``) ``p`` ends with the estimated water current (c_x, c_y), which the
+RK4 model steps in (:mod:`fishmj.dynamics`), and with ``adapt="full"`` then with the estimated
+mass scale k_m of Table 1's inertias: a different NLP, so different generated C and its
 own compiled library (:mod:`fishmj.controllers.codegen` keys them by their source).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -49,7 +51,7 @@ class OCPConfig:
     low: tuple[float, float]
     high: tuple[float, float]
     substeps: int = 1
-    current: bool = False  # p ends with the water current (c_x, c_y) the model steps in
+    adapt: str = "off"  # "current": p ends with (c_x, c_y); "full": then with k_m
 
     def __post_init__(self) -> None:
         if int(self.horizon) != self.horizon or self.horizon < 1:
@@ -60,13 +62,25 @@ class OCPConfig:
                 raise InputError(f"{name}={list(w)}: expected finite weights >= 0")
 
     @property
+    def n_adapted(self) -> int:
+        """How many estimated numbers end ``p``: 0, the current (2), or it and k_m (3)."""
+        return {"off": 0, "current": 2, "full": 3}[self.adapt]
+
+    @property
     def n_p(self) -> int:
         """The length of the parameter vector ``p``."""
-        return N_PARAMS + (2 if self.current else 0)
+        return N_PARAMS + self.n_adapted
 
-    def water(self, p: ca.SX | ca.MX) -> ca.SX | ca.MX | None:
-        """The current the model steps in: the end of ``p``, or None (still water)."""
-        return p[N_PARAMS : N_PARAMS + 2] if self.current else None
+    def step(self, s: Any, a: Any, adapted: Any = None) -> Any:
+        """One control period of the model from ``s`` under ``a``, at the estimated numbers
+        ``adapted`` (the end of ``p``; None without ``adapt``): in the water current, the
+        inertias of Table 1 times k_m."""
+        params, current = self.params, None
+        if self.n_adapted:
+            current = adapted[0:2]
+        if self.n_adapted == 3:
+            params = _Scaled.of(self.params, adapted[2])
+        return rk4_step(s, a, params, self.dt, self.substeps, current)
 
     @property
     def n_w(self) -> int:
@@ -86,6 +100,22 @@ class OCPConfig:
         _, ui = self.layout()
         lbw[ui], ubw[ui] = self.low, self.high
         return lbw, ubw
+
+
+class _Scaled(NamedTuple):
+    """:class:`FishParams`'s fields as CasADi expressions (what the model's equations read)."""
+
+    m11: Any
+    m22: Any
+    m33: Any
+    d11: Any
+    d22: Any
+    d33: Any
+
+    @classmethod
+    def of(cls, p: FishParams, mass: Any) -> _Scaled:
+        """``p`` with its inertias times ``mass`` (as ``p.scaled(mass)``)."""
+        return cls(p.m11 * mass, p.m22 * mass, p.m33 * mass, p.d11, p.d22, p.d33)
 
 
 def objective(cfg: OCPConfig, s: list, a: list, p: ca.SX | ca.MX) -> ca.SX | ca.MX:
@@ -111,7 +141,7 @@ def build_nlp(cfg: OCPConfig) -> dict[str, ca.SX]:
     s = [w[idx.tolist()] for idx in xi]
     a = [w[idx.tolist()] for idx in ui]
     gaps = [s[0] - p[:STATE_DIM]]
+    adapted = p[N_PARAMS:] if cfg.n_adapted else None
     for k in range(cfg.horizon):
-        step = rk4_step(s[k], a[k], cfg.params, cfg.dt, cfg.substeps, cfg.water(p))
-        gaps.append(s[k + 1] - step)
+        gaps.append(s[k + 1] - cfg.step(s[k], a[k], adapted))
     return {"x": w, "p": p, "f": objective(cfg, s, a, p), "g": ca.vertcat(*gaps)}

@@ -10,10 +10,12 @@ controller's row of :data:`OPTIONS` and sets one constructor argument. Examples:
     pddpg+np=3+predict=off         {role}_np3.npz of the policy folder, no test-time prediction
     pddpg+paper                    the shipped leader, the paper-faithful follower
     nmpc+adapt, pddpg+adapt        the model steps in the online estimate of the water current
+    nmpc+adapt=full                and its inertias are scaled by an online estimate
     nmpc, los, selector
 
 Values: a flag's bare ``+NAME`` is on, ``=on``/``=off`` (true/false, yes/no) say it; numbers are
-finite and >= 0. A name, option or value the grammar does not know, an option the controller
+finite and >= 0; a choice (``+adapt=current|full|off``) is one of its words, bare or ``=on`` its
+first. A name, option or value the grammar does not know, an option the controller
 lacks or one given twice is an InputError naming the spec (exit 2 in the CLI). A path holding
 ``+`` cannot be named here (pass it as ``policy=`` to ``make_controller``).
 
@@ -34,7 +36,7 @@ from fishmj.controllers.base import Controller, Role
 from fishmj.errors import InputError
 from fishmj.validation import parse_value
 
-Value = bool | int | float
+Value = bool | int | float | str
 GRAMMAR = "NAME[:POLICY_FILE][+OPTION[=VALUE]]..."
 
 # name -> "module:Class"; modules are imported on first use (torch and CasADi load slowly).
@@ -56,13 +58,15 @@ def make_controller(name: str, role: Role = "follower", **kwargs) -> Controller:
 
 @dataclass(frozen=True)
 class Option:
-    """One ``+NAME[=VALUE]``: its type (bool, int or float), the constructor argument it sets,
-    and, when the argument is not the value itself, ``resolve(value, role, policy_dir)``."""
+    """One ``+NAME[=VALUE]``: its type (bool, int, float, or str for one of ``choices``, the
+    first the bare option's, ``off`` always one), the constructor argument it sets, and, when
+    the argument is not the value itself, ``resolve(value, role, policy_dir)``."""
 
     type: type
     argument: str
     help: str
     resolve: Callable[[Any, Role, Path | None], Any] | None = None
+    choices: tuple[str, ...] = ()
 
 
 def np_policy(n: int, role: Role, policy_dir: Path | None) -> Path:
@@ -86,7 +90,13 @@ def paper_policy(on: bool, role: Role, policy_dir: Path | None) -> Path:
     return (policy_dir or POLICY_DIR) / f"{role}_np5{paper}.npz"
 
 
-_ADAPT = "the model steps in the water current estimated online, off by default"
+_ADAPT = Option(
+    str,
+    "adapt",
+    "the model steps in the water current estimated online; full: and scales its inertias by "
+    "an online estimate; off by default",
+    choices=("current", "full", "off"),
+)
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
     "pddpg": {
@@ -104,9 +114,9 @@ OPTIONS: dict[str, dict[str, Option]] = {
             paper_policy,
         ),
         "lead": Option(float, "distance_lead", "the distance lead in control periods"),
-        "adapt": Option(bool, "adapt", _ADAPT),
+        "adapt": _ADAPT,
     },
-    "nmpc": {"adapt": Option(bool, "adapt", _ADAPT)},
+    "nmpc": {"adapt": _ADAPT},
 }
 
 
@@ -121,9 +131,9 @@ class Spec:
 
     def __str__(self) -> str:
         text = self.name + (f":{self.policy}" if self.policy else "")
-        for key in OPTIONS.get(self.name, {}):
+        for key, opt in OPTIONS.get(self.name, {}).items():
             if key in self.options:
-                text += _format(key, self.options[key])
+                text += _format(opt, key, self.options[key])
         return text
 
     @property
@@ -179,6 +189,13 @@ def parse_spec(text: str, option: str = "controller") -> Spec:
 
 def _value(opt: Option, text: str | None, label: str, fail) -> Value:
     """``text`` as ``opt``'s type (None: no ``=VALUE``)."""
+    if opt.choices:
+        value = True if text is None else parse_value(text)
+        if isinstance(value, bool):
+            value = opt.choices[0] if value else "off"
+        if value not in opt.choices:
+            raise fail(f"{label} expects {' or '.join(opt.choices)}")
+        return value
     if opt.type is bool:
         value = True if text is None else parse_value(text)
         if not isinstance(value, bool):
@@ -196,7 +213,9 @@ def _value(opt: Option, text: str | None, label: str, fail) -> Value:
     return opt.type(value)
 
 
-def _format(key: str, value: Value) -> str:
+def _format(opt: Option, key: str, value: Value) -> str:
+    if opt.choices:
+        return f"+{key}" if value == opt.choices[0] else f"+{key}={value}"
     if isinstance(value, bool):
         return f"+{key}" if value else f"+{key}=off"
     return f"+{key}={int(value) if float(value).is_integer() else value!r}"
@@ -212,6 +231,8 @@ def grammar() -> str:
 
 
 def _placeholder(opt: Option) -> str:
+    if opt.choices:
+        return f"[={'|'.join(opt.choices)}]"
     return {bool: "[=on|off]", int: "=N", float: "=K"}[opt.type]
 
 

@@ -25,7 +25,15 @@ fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
 
 ``adapt`` (the spec's ``pddpg+adapt``): the test-time prediction steps the analytic model in
 the water current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion
-(still water until the estimate moves off zero; each fish its own estimate).
+(still water until the estimate moves off zero; each fish its own estimate; ``adapt="full"``:
+with the estimated mass scale too), and the actor sees its target relative to that water: a
+policy that sees the target's velocity gets it minus the current (a follower then points at
+its eq (1) point and swims the water speed it needs), eq (9)'s pair (the leader) is steered
+upstream of its waypoint by the drift over the time to reach it
+(:func:`~fishmj.controllers.pddpg.observation.upstream_target`). Without it the school drifts
+on the straight legs of ``school/square`` in a 0.2 m/s current and a follower leaves the pool
+in two of four directions; with it each keeps >= 0.95 of its still-water score
+(docs/experiments.md, "Online estimation under +adapt").
 
 ``distance_lead`` (control periods; default N_p for a policy that sees the target's velocity,
 i.e. one trained on moving targets, 0 for eq (9)'s ``paper`` pair): once the fish is more than
@@ -47,7 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fishmj.controllers.adapt import CurrentEstimator
+from fishmj.controllers.adapt import adapt_mode, make_estimator
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.pddpg.observation import (
     PREDICT_TARGETS,
@@ -57,6 +65,7 @@ from fishmj.controllers.pddpg.observation import (
     predict,
     predicted_target,
     to_torques,
+    upstream_target,
 )
 from fishmj.controllers.pddpg.policy import load_policy
 from fishmj.errors import InputError
@@ -106,11 +115,12 @@ class PDDPGController(Controller):
         d_max: float | None = None,
         predict_target: str = "hold",
         distance_lead: float | None = None,
-        adapt: bool = False,
+        adapt: bool | str = False,
         **kw,
     ):
         super().__init__(role=role, **kw)
-        self.estimator = CurrentEstimator(self.params, self.dt) if adapt else None
+        self.adapt = adapt_mode(adapt)
+        self.estimator = make_estimator(self.adapt, self.params, self.dt)
         if predict_target not in PREDICT_TARGETS:
             raise InputError(
                 f"predict_target={predict_target!r}: expected one of {', '.join(PREDICT_TARGETS)}"
@@ -208,6 +218,7 @@ class PDDPGController(Controller):
             self.predict_at_test,
             self.predict_target,
             self.distance_lead,
+            self.adapt,
         )
 
 
@@ -227,8 +238,11 @@ def _act_rows(ctrls: list[PDDPGController], states: np.ndarray, targets: np.ndar
     turning = np.abs(states[:, 5]) > c.yaw_threshold if c.predict_at_test and c.n_p > 0 else []
     for i in np.flatnonzero(turning):  # one fish at a time: the one-fish RK4 path's numbers
         k = ctrls[i]  # its own current estimate (+adapt; None: still water)
-        seen[i] = predict(states[i], k._last_torques, c.n_p, c.params, c.dt, k.water_current())
+        params, water = k.model_params(), k.water_current()
+        seen[i] = predict(states[i], k._last_torques, c.n_p, params, c.dt, water)
         seen_target[i] = predicted_target(targets[i], velocity[i], c.n_p, c.predict_target, c.dt)
+    if c.estimator is not None:  # +adapt: the target relative to the water
+        seen_target, velocity = _in_water(ctrls, seen, seen_target, velocity)
     obs = observe_as(c.observation, seen, seen_target, d_max, velocity)
     if c.distance_lead:
         obs = lead_distance(obs, seen, seen_target, velocity, d_max, c.distance_lead, c.dt)
@@ -238,3 +252,18 @@ def _act_rows(ctrls: list[PDDPGController], states: np.ndarray, targets: np.ndar
     for k, tau in zip(ctrls, torques):
         k._last_torques = np.clip(tau, k.low, k.high)
     return torques
+
+
+def _in_water(
+    ctrls: list[PDDPGController], states: np.ndarray, targets: np.ndarray, velocity: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The targets and their velocities that controllers with ``+adapt`` act on, in the
+    frame of the water each estimates: a policy that sees the target's velocity gets it
+    relative to the water (target velocity - c, as in still water), one that does not (eq (9)'s
+    pair: the leader) steers for its target upstream by the drift (:func:`upstream_target`,
+    at its top speed through the water in the model)."""
+    water = np.array([k.water_current() for k in ctrls])
+    if ctrls[0].observation != "paper":
+        return targets, velocity - water
+    speed = np.array([k.high[0] / k.model_params().d11 for k in ctrls])
+    return upstream_target(states, targets, water, speed), velocity

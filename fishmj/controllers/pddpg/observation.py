@@ -140,3 +140,31 @@ def predict(
     """Analytic-model state after ``n_steps`` control periods with ``torques`` held (eq 11), in
     still water or the water ``current`` (2,) (``+adapt``'s estimate)."""
     return rk4_hold(state, torques, n_steps, params, dt, current)
+
+
+AIM_HORIZON = 2.5  # s: the longest drift a leader's aim allows for (docs/choices.md, +adapt)
+
+
+def upstream_target(
+    states: np.ndarray,
+    targets: np.ndarray,
+    current: np.ndarray,
+    speed: np.ndarray | float,
+    horizon: float = AIM_HORIZON,
+) -> np.ndarray:
+    """Where a fish at ``states`` (n, 6) steers for ``targets`` (n, 2) in the water ``current``
+    (n, 2) (``+adapt``, a policy that does not see the target's velocity): at the target's
+    distance, towards target - c tau, tau the time to reach it through the water at ``speed``
+    (m/s, the intercept of a point moving at -c relative to the water; at most ``horizon`` s),
+    so that the fish heads upstream by the crab angle and the water carries it onto its line
+    to the target instead of off it."""
+    offset = np.asarray(targets, float) - states[..., :2]
+    c = np.asarray(current, float)
+    a = np.square(speed) - np.sum(c * c, axis=-1)
+    b = -np.sum(offset * c, axis=-1)
+    dd = np.sum(offset * offset, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(a > 0, (b + np.sqrt(b * b + a * dd)) / a, horizon)
+    aim = offset - c * np.minimum(tau, horizon)[..., None]
+    scale = np.sqrt(dd) / np.maximum(np.hypot(aim[..., 0], aim[..., 1]), 1e-9)
+    return states[..., :2] + aim * scale[..., None]
