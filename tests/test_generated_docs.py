@@ -1,14 +1,16 @@
 """The generated docs are what their commands write: docs/results.md and README's results table
 from the committed docs/results.json (``fishmj reproduce --render docs/results.json --docs docs
 --readme README.md``), docs/benchmarks.md from benchmarks/results/*.json (``python
-benchmarks/report.py render benchmarks/results/*.json > docs/benchmarks.md``)."""
+benchmarks/report.py render benchmarks/results/*.json > docs/benchmarks.md``), the model cards'
+Checks in policies/README.md from policies/checks/*.json and docs/results.json (``fishmj
+cards``; ``fishmj cards --run all`` reruns the checks)."""
 
 import importlib.util
 import json
 import re
 from pathlib import Path
 
-from fishmj.reproduce import report
+from fishmj.reproduce import cards, report
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -26,6 +28,15 @@ def test_readme_results_table_is_generated():
     table = report.readme_table(_results())
     assert table in readme
     assert report.replace_readme_table(readme, table) == readme
+
+
+def test_model_cards_checks_are_generated():
+    """Each recorded check is its card's command, and the cards' Checks bullets are what
+    ``fishmj cards`` renders from those records (run it after a change to either)."""
+    checks = cards.load_checks(ROOT / "policies" / "checks")
+    assert {n: r["command"] for n, r in checks.items()} == {n: cards.command(n) for n in checks}
+    text = (ROOT / "policies" / "README.md").read_text()
+    assert cards.render(text, checks, _results()) == text
 
 
 def test_benchmarks_md_is_generated():

@@ -55,7 +55,13 @@ def run(args) -> int:
                 "circle": circle(make, args.plant, args.circle_steps),
             }
         )
-    result = {"role": args.role, "plant": args.plant, "rows": rows}
+    result = {
+        "role": args.role,
+        "plant": args.plant,
+        "seed": args.seed,
+        "circle_steps": args.circle_steps,
+        "rows": rows,
+    }
     return emit(result, args.json, print_table)
 
 
