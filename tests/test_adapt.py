@@ -166,6 +166,12 @@ def test_upstream_target_heads_so_that_the_water_carries_the_fish_onto_its_line(
     assert np.allclose(upstream_target(states, targets, np.zeros((2, 2)), 0.35), targets)
     capped = upstream_target(states, targets, current, 0.35, horizon=1.0)
     assert np.all(np.abs(capped - targets).sum(1) < np.abs(aim - targets).sum(1))
+    near = states[:, :2] + 0.3 * (targets - states[:, :2]) / 4.0  # 0.3 m ahead: no aim
+    assert np.array_equal(upstream_target(states, near, current, 0.35), near)
+    mid = states[:, :2] + 1.5 * (targets - states[:, :2]) / 4.0  # 1.5 m: half the aim
+    half = upstream_target(states, mid, current, 0.35)
+    full = upstream_target(states, mid, current, 0.35, fade=(0.0, 1e-9))
+    assert np.allclose(half - mid, 0.5 * (full - mid))
 
 
 def test_adapt_is_an_option_of_nmpc_and_pddpg_only():

@@ -32,6 +32,7 @@ from scipy import stats
 
 from fishmj.controllers import parse_spec
 from fishmj.files import atomic_write_text
+from fishmj.machine import describe
 from fishmj.studies import plots, robustness_report
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
@@ -247,6 +248,7 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
         "\n\n".join(report["tables"]) + "\n\n" + "\n".join(report["findings"]) + "\n",
     )
     report["seconds"] = time.perf_counter() - t0
+    report["machine"] = describe()
     atomic_write_text(out / "report.md", robustness_report.markdown(report))
     write_json(out / "robustness.json", report)
     return report

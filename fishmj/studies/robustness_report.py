@@ -209,7 +209,8 @@ def markdown(report: dict) -> str:
     lines += [
         "## Set-up and findings",
         "",
-        f"{report['n_cells']} cells ({report['n_errors']} failed) in {report['seconds']:.0f} s; "
+        f"{report['n_cells']} cells ({report['n_errors']} failed) in {report['seconds']:.0f} s "
+        f"on {report.get('machine', 'an unrecorded machine')}; "
         f"controllers {', '.join(report['controllers'])}; time limits "
         + ", ".join(f"{t} {s:g} s" for t, s in report["time_limits"].items())
         + ". Per-task tables: `robustness.txt`; every cell: `robustness.json`.",

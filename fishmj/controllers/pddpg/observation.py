@@ -143,6 +143,9 @@ def predict(
 
 
 AIM_HORIZON = 2.5  # s: the longest drift a leader's aim allows for (docs/choices.md, +adapt)
+# m: the aim fades in from the target's distance AIM_FADE[0] to AIM_FADE[1] (a close waypoint,
+# e.g. the circle's 0.3 m ahead, is steered for directly: aiming upstream of it overshoots)
+AIM_FADE = (1.0, 2.0)
 
 
 def upstream_target(
@@ -151,14 +154,17 @@ def upstream_target(
     current: np.ndarray,
     speed: np.ndarray | float,
     horizon: float = AIM_HORIZON,
+    fade: tuple[float, float] = AIM_FADE,
 ) -> np.ndarray:
     """Where a fish at ``states`` (n, 6) steers for ``targets`` (n, 2) in the water ``current``
     (n, 2) (``+adapt``, a policy that does not see the target's velocity): at the target's
     distance, towards target - c tau, tau the time to reach it through the water at ``speed``
     (m/s, the intercept of a point moving at -c relative to the water; at most ``horizon`` s),
     so that the fish heads upstream by the crab angle and the water carries it onto its line
-    to the target instead of off it."""
-    offset = np.asarray(targets, float) - states[..., :2]
+    to the target instead of off it; the aim fades in linearly over the distances ``fade``
+    (m: none nearer than fade[0], all beyond fade[1])."""
+    targets = np.asarray(targets, float)
+    offset = targets - states[..., :2]
     c = np.asarray(current, float)
     a = np.square(speed) - np.sum(c * c, axis=-1)
     b = -np.sum(offset * c, axis=-1)
@@ -167,4 +173,5 @@ def upstream_target(
         tau = np.where(a > 0, (b + np.sqrt(b * b + a * dd)) / a, horizon)
     aim = offset - c * np.minimum(tau, horizon)[..., None]
     scale = np.sqrt(dd) / np.maximum(np.hypot(aim[..., 0], aim[..., 1]), 1e-9)
-    return states[..., :2] + aim * scale[..., None]
+    weight = np.clip((np.sqrt(dd) - fade[0]) / (fade[1] - fade[0]), 0.0, 1.0)
+    return targets + (states[..., :2] + aim * scale[..., None] - targets) * weight[..., None]
