@@ -29,7 +29,14 @@ from fishmj.controllers.adapt import OnlineEstimator  # noqa: E402
 from fishmj.dynamics import rk4_step  # noqa: E402
 
 CURRENT = np.array([0.2, 0.0])
-SPECS = ("nmpc", "nmpc+adapt", "nmpc+adapt=full", "pddpg", "pddpg+adapt", "pddpg+adapt=full")
+SPECS = (
+    "nmpc+adapt=off",
+    "nmpc",
+    "nmpc+adapt=full",
+    "pddpg+adapt=off",
+    "pddpg",
+    "pddpg+adapt=full",
+)
 
 
 def closed_loop(spec: str, steps: int, hold: int) -> dict:

@@ -137,7 +137,7 @@ def test_nmpc_adapt_plans_in_the_estimated_current():
     X, U = ctrl.predicted()
     assert np.abs(X[1] - rk4_step(X[0], U[0], current=ctrl.estimator.current)).max() < 1e-9
     assert np.abs(X[1] - rk4_step(X[0], U[0])).max() > 1e-3
-    assert ctrl.config.n_p == NMPCController().config.n_p + 2
+    assert ctrl.config.n_p == NMPCController(adapt="off").config.n_p + 2
 
 
 def test_nmpc_adapt_full_plans_with_the_estimated_mass_scale():
@@ -149,7 +149,7 @@ def test_nmpc_adapt_full_plans_with_the_estimated_mass_scale():
     assert ctrl.model_params() == P.scaled(mass=1.3)
     assert np.abs(X[1] - heavy).max() < 1e-9
     assert np.abs(X[1] - rk4_step(X[0], U[0], current=(0.1, -0.2))).max() > 1e-4
-    assert ctrl.config.n_p == NMPCController().config.n_p + 3
+    assert ctrl.config.n_p == NMPCController(adapt="off").config.n_p + 3
 
 
 def test_upstream_target_heads_so_that_the_water_carries_the_fish_onto_its_line():
@@ -175,8 +175,11 @@ def test_upstream_target_heads_so_that_the_water_carries_the_fish_onto_its_line(
 
 
 def test_adapt_is_an_option_of_nmpc_and_pddpg_only():
-    assert controller_from_spec("nmpc").estimator is None
+    assert controller_from_spec("nmpc+adapt=off").estimator is None
     assert controller_from_spec("pddpg+adapt=off").estimator is None
+    assert (
+        controller_from_spec("nmpc").estimator.n == controller_from_spec("pddpg").estimator.n == 2
+    )
     for text in ("nmpc+adapt", "pddpg+adapt"):
         assert controller_from_spec(text).estimator.n == 2
         assert str(parse_spec(text + "=on")) == str(parse_spec(text + "=current")) == text

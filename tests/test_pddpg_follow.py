@@ -61,7 +61,7 @@ def test_follow_targets_are_eq1_points_of_an_analytic_leader():
     eq (1) at that leader's pose."""
     env = SuiteBatch(TrainConfig(**FOLLOW), [torch.Generator().manual_seed(4)])
     m, scale = env.envs[0].task.mission, env.envs[0].task.leader_scale
-    ctrl = make_controller("pddpg", role="leader")
+    ctrl = make_controller("pddpg", role="leader", adapt="off")  # the virtual leader's
     tracker = WaypointTracker(m.layout.waypoints, m.layout.switch_distance)
     leader = np.array([*m.layout.leader_start, 0.0, 0.0, 0.0])
     for step in range(80):

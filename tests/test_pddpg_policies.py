@@ -73,7 +73,9 @@ def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
     tests/test_distance_lead.py)."""
     from fishmj.controllers.pddpg.observation import observe, predict
 
-    ctrl = make_controller("pddpg", role="follower", predict_target=rule, distance_lead=0)
+    ctrl = make_controller(
+        "pddpg", role="follower", predict_target=rule, distance_lead=0, adapt="off"
+    )
     seen = []
     act = ctrl.network_action
     ctrl.network_action = lambda obs: seen.append(obs) or act(obs)

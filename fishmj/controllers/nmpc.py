@@ -23,7 +23,8 @@ At a fixed target the fish, which cannot swim backwards or sideways, spirals in 
 turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
 vehicle to a point); the fix-point test bounds that distance.
 
-Adaptation (``adapt``, the spec's ``nmpc+adapt``): the OCP's model steps in the water
+Adaptation (``adapt``, ``"current"`` by default; ``nmpc+adapt=off`` is the fixed model of eqs
+12-17): the OCP's model steps in the water
 current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion, and with
 ``adapt="full"`` (``nmpc+adapt=full``) its inertias are scaled by the estimated k_m,
 parameters of the NLP updated every control period
@@ -79,9 +80,9 @@ class NMPCController(Controller):
     cold start with the target behind the fish, and IPOPT's solution then warm-starts it.
 
     Controllers built with equal settings share one compiled solver and keep their own warm
-    starts, so a school of followers is a list of these. ``adapt`` (True or ``"current"``,
-    ``"full"``) puts the estimated water current, and the mass scale, into the OCP (module
-    docstring).
+    starts, so a school of followers is a list of these. ``adapt`` (``"current"``, the
+    default, or True; ``"full"``; ``"off"``) puts the estimated water current, and the mass
+    scale, into the OCP (module docstring).
     """
 
     name = "nmpc"
@@ -103,7 +104,7 @@ class NMPCController(Controller):
         compile: bool | None = None,
         target_motion: str = "static",
         jump_distance: float = 0.5,
-        adapt: bool | str = False,
+        adapt: bool | str = "current",
     ):
         super().__init__(role, params, dt)
         self.estimator = make_estimator(adapt, params, self.dt)

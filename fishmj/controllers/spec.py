@@ -9,7 +9,8 @@ controller's row of :data:`OPTIONS` and sets one constructor argument. Examples:
     pddpg+lead=0                   distance lead 0 control periods
     pddpg+np=3+predict=off         {role}_np3.npz of the policy folder, no test-time prediction
     pddpg+paper                    the shipped leader, the paper-faithful follower
-    nmpc+adapt, pddpg+adapt        the model steps in the online estimate of the water current
+    nmpc+adapt=off, pddpg+adapt=off  the paper's fixed model (by default the model steps in the
+                                   online estimate of the water current, ``+adapt``)
     nmpc+adapt=full                and its inertias are scaled by an online estimate
     nmpc, los, selector
 
@@ -93,8 +94,8 @@ def paper_policy(on: bool, role: Role, policy_dir: Path | None) -> Path:
 _ADAPT = Option(
     str,
     "adapt",
-    "the model steps in the water current estimated online; full: and scales its inertias by "
-    "an online estimate; off by default",
+    "the model steps in the water current estimated online (the default); full: and scales "
+    "its inertias by an online estimate; off: the paper's fixed model",
     choices=("current", "full", "off"),
 )
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)

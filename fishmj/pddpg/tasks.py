@@ -168,11 +168,16 @@ class MissionEpisodes(Episodes):
 
     def suite_kwargs(self) -> dict:
         return super().suite_kwargs() | {
-            "leader_controller": self.leader_controller,
+            "leader_controller": VIRTUAL_LEADERS[self.leader_controller],
             "leader_thrust_scale": self.leader_thrust_scale,
             "success_distance": self.success_distance,
         }
 
+
+# The virtual leader's controller spec: it swims in the analytic model's still water, where an
+# online estimate has nothing to find, so PDDPG flies the paper's fixed model (as it did when
+# the shipped follower was trained).
+VIRTUAL_LEADERS = {"pddpg": "pddpg+adapt=off", "los": "los"}
 
 TASKS: dict[str, type[Episodes]] = {
     "fish/cruise": CruiseEpisodes,

@@ -7,7 +7,8 @@ per mission behind a PDDPG leader: the default PDDPG follower (trained on follow
 paper-faithful one (trained on static fix-points), an NMPC and a LOS follower and the
 event-triggered selector, each with eq (1) in both forms (the printed one is how the paper's
 numbers are best matched, see the report). Every run uses seed ``seed``, so the start jitter is
-the same for each controller.
+the same for each controller. PDDPG and NMPC fly the paper's fixed model (``+adapt=off``, not
+fishmj's default online estimate): this is the reproduction of the paper's method.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.episode import Episode
 
 SWEEP_POLICIES = POLICY_DIR / "sweep"
+PADDPG = "pddpg+adapt=off"  # the shipped PDDPG policy of the fish's role on the paper's model
 
 
 def leader_policy(n_p: int, folder: Path = SWEEP_POLICIES) -> Path | None:
@@ -62,14 +64,14 @@ def fix_point(
     for n_p in n_ps:
         path = leader_policy(n_p, folder)
         if path is not None:
-            ctrl = PDDPGController(role="leader", policy=path)
+            ctrl = PDDPGController(role="leader", policy=path, adapt="off")
             out[n_p] = _episode("fish/cruise_paper", [ctrl], plant, seed, time_limit=time_limit)
     return out
 
 
 def circle(plant: str, seed: int = 0, time_limit: float | None = None) -> tuple[Episode, dict]:
     """Figs 7-8: the shipped PDDPG leader on the circle."""
-    return _episode("fish/circle", ["pddpg"], plant, seed, time_limit=time_limit)
+    return _episode("fish/circle", [PADDPG], plant, seed, time_limit=time_limit)
 
 
 # The paper-faithful follower: the paper's state, reward and episodes (static fix-points, Done
@@ -77,11 +79,13 @@ def circle(plant: str, seed: int = 0, time_limit: float | None = None) -> tuple[
 # episodes (moving eq (1) targets).
 PAPER_FOLLOWER = POLICY_DIR / "follower_np5_paper.npz"
 SQUARE_FOLLOWERS: dict[str, Callable[[], Controller]] = {
-    "pddpg": lambda: make_controller("pddpg", role="follower"),
-    "pddpg_paper": lambda: PDDPGController(role="follower", policy=PAPER_FOLLOWER),
-    "nmpc": lambda: make_controller("nmpc", role="follower"),
+    "pddpg": lambda: make_controller("pddpg", role="follower", adapt="off"),
+    "pddpg_paper": lambda: PDDPGController(role="follower", policy=PAPER_FOLLOWER, adapt="off"),
+    "nmpc": lambda: make_controller("nmpc", role="follower", adapt="off"),
     "los": lambda: make_controller("los", role="follower"),
-    "selector": lambda: make_controller("selector", role="follower"),
+    "selector": lambda: make_controller(
+        "selector", role="follower", primary=PADDPG, secondary="nmpc+adapt=off"
+    ),
 }
 
 
@@ -99,7 +103,7 @@ def square(
     in its rigid-offset (default) or printed form."""
     return _episode(
         "school/square",
-        ["pddpg", SQUARE_FOLLOWERS[follower]()],
+        [PADDPG, SQUARE_FOLLOWERS[follower]()],
         plant,
         seed,
         names=["pddpg", follower],

@@ -25,7 +25,7 @@ TASK = "school/square"
 PLANT = "mujoco"
 SPEED = 0.2  # m/s
 CONDITIONS = ("still", *DIRECTIONS)
-CONTROLLERS = ("nmpc", "nmpc+adapt", "pddpg", "pddpg+adapt", "los")
+CONTROLLERS = ("nmpc+adapt=off", "nmpc", "pddpg+adapt=off", "pddpg", "los")
 SEEDS = 3
 SCORE_KEPT, RMSE_GROWTH = 0.95, 1.25  # the must-show's bounds
 

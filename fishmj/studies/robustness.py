@@ -8,8 +8,9 @@ the plant's noise RNG seeded by the cell's seed), quadratic drag, thrust and yaw
 errors and asymmetric yaw damping (:class:`fishmj.mjcf.Knobs`). The nominal value of each
 sweep is the calibrated plant itself (one cell, shared). Each condition runs every task x
 controller x seed. Controllers by default are what ships (:data:`CONTROLLERS`): the shipped
-leader with the default follower (``pddpg``) and with the paper-faithful follower
-(``pddpg+paper``), NMPC, LOS, and the online current estimate (``+adapt``) of NMPC and PDDPG.
+leader with the default follower (``pddpg``), NMPC and LOS, and beside them the paper's fixed
+model (``+adapt=off``: no online current estimate) of PDDPG, of the paper-faithful follower
+(``pddpg+paper+adapt=off``) and of NMPC.
 
 Headline per controller (:func:`sensitivity`): the mean score on each distinct condition with a
 95% t-interval over seeds (each seed's mean over the tasks), the mean over the MuJoCo conditions
@@ -39,7 +40,7 @@ from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
 
 TASKS = ("fish/cruise", "fish/circle", "school/square")
-CONTROLLERS = ("pddpg", "pddpg+paper", "nmpc", "los", "nmpc+adapt", "pddpg+adapt")
+CONTROLLERS = ("pddpg", "pddpg+adapt=off", "pddpg+paper+adapt=off", "nmpc", "nmpc+adapt=off", "los")
 QUICK_TIME_LIMITS = {"fish/cruise": 20.0, "fish/circle": 20.0, "school/square": 25.0}
 DIRECTIONS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
 

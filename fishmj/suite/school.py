@@ -262,8 +262,9 @@ class FollowMission(TargetTask):
     its point) and then the leader's thrust factor from ``leader_thrust_scale``, all from one
     numpy Generator (the task's ``random`` when it is one, as the trainer's batched view gives
     it, else one seeded from it). The leader is *virtual*: it is not in the plant but the
-    analytic model (eqs 2-7, one RK4 control period per step) driven by ``leader_controller`` on
-    its true state towards its waypoints (switching at 0.3 m), its thrust scaled by the drawn
+    analytic model (eqs 2-7, one RK4 control period per step) driven by ``leader_controller``
+    (PDDPG with the paper's fixed model by default: the leader swims in still water) on its true
+    state towards its waypoints (switching at 0.3 m), its thrust scaled by the drawn
     factor, so that the follower trained on any plant chases the same leader. The plant holds
     the follower alone; its target is eq (1) at the leader's pose, and ``leader`` in the
     observation is the leader's state. There is no end at the mission (the waypoints outlast
@@ -274,7 +275,7 @@ class FollowMission(TargetTask):
 
     def __init__(
         self,
-        leader_controller: Leader | str = "pddpg",
+        leader_controller: Leader | str = "pddpg+adapt=off",
         leader_thrust_scale: tuple[float, float] = (0.8, 1.0),
         role: Role = "follower",
         d_max: float = D_MAX_COOPERATIVE,

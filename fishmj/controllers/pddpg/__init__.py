@@ -23,7 +23,9 @@ fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circ
 instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
 fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
 
-``adapt`` (the spec's ``pddpg+adapt``): the test-time prediction steps the analytic model in
+``adapt`` (``"current"``, the default; ``pddpg+adapt=off`` is the paper's fixed model, chosen
+because it measured better under mismatch and the same in still water, docs/choices.md): the
+test-time prediction steps the analytic model in
 the water current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion
 (still water until the estimate moves off zero; each fish its own estimate; ``adapt="full"``:
 with the estimated mass scale too), and the actor sees its target relative to that water: a
@@ -115,7 +117,7 @@ class PDDPGController(Controller):
         d_max: float | None = None,
         predict_target: str = "hold",
         distance_lead: float | None = None,
-        adapt: bool | str = False,
+        adapt: bool | str = "current",
         **kw,
     ):
         super().__init__(role=role, **kw)
