@@ -133,10 +133,10 @@ def render(paths: list[Path]) -> str:
         "`benchmarks/results/` by `python benchmarks/report.py run OUT.json --note NOTE -- "
         "SCRIPT ARGS...` (the script's last stdout line, with the machine, the command and the "
         "load). Timings depend on the machine and on what else ran on it: each section says "
-        "both. The runs kept here used small budgets (`--repeats`, `--steps`) on a 2-core VM that "
-        "other jobs shared: read them as orders of magnitude, not as verdicts on the goals; "
-        "rerun a script on a quiet machine for those. Figures are rounded to four significant "
-        "digits. The hand-recorded history of "
+        "both. The runs kept here used small budgets (`--repeats`, `--steps`) on a 2-core VM: "
+        "compare figures within one section, and rerun a script with larger budgets before "
+        "judging a goal. Figures are rounded to four significant digits. The hand-recorded "
+        "history of "
         "these benchmarks (and of bench_nmpc, bench_train and bench_render, not rerun here) is "
         "in [experiments.md](experiments.md#benchmark-history).",
         "",
