@@ -22,6 +22,7 @@ from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.paper import paper
 from fishmj.pddpg.legacy import RENAMED_TASKS
+from fishmj.suite.school import thrust_scale_range
 
 # Plant knobs domain randomisation may draw (``fishmj.mjcf.Knobs`` and the MuJoCo plant's
 # sensor noise); ``current`` is a speed (m/s) whose direction is drawn uniform.
@@ -157,14 +158,12 @@ class MissionEpisodes(Episodes):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        scale = tuple(float(v) for v in self.leader_thrust_scale)
+        scale = thrust_scale_range(self.leader_thrust_scale)
         object.__setattr__(self, "leader_thrust_scale", scale)
         if self.leader_controller not in ("pddpg", "los"):
             raise InputError(
                 f"task_kwargs leader_controller={self.leader_controller!r}: expected pddpg or los"
             )
-        if not (len(scale) == 2 and 0 < scale[0] <= scale[1] <= 1):
-            raise InputError(f"task_kwargs leader_thrust_scale={scale!r}: out of range")
 
     def suite_kwargs(self) -> dict:
         return super().suite_kwargs() | {

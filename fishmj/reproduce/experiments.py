@@ -24,7 +24,7 @@ from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.episode import Episode
 
 SWEEP_POLICIES = POLICY_DIR / "sweep"
-PADDPG = "pddpg+adapt=off"  # the shipped PDDPG policy of the fish's role on the paper's model
+PAPER_PDDPG = "pddpg+adapt=off"  # the shipped PDDPG policy of the fish's role on the paper's model
 
 
 def leader_policy(n_p: int, folder: Path = SWEEP_POLICIES) -> Path | None:
@@ -71,7 +71,7 @@ def fix_point(
 
 def circle(plant: str, seed: int = 0, time_limit: float | None = None) -> tuple[Episode, dict]:
     """Figs 7-8: the shipped PDDPG leader on the circle."""
-    return _episode("fish/circle", [PADDPG], plant, seed, time_limit=time_limit)
+    return _episode("fish/circle", [PAPER_PDDPG], plant, seed, time_limit=time_limit)
 
 
 # The paper-faithful follower: the paper's state, reward and episodes (static fix-points, Done
@@ -84,7 +84,7 @@ SQUARE_FOLLOWERS: dict[str, Callable[[], Controller]] = {
     "nmpc": lambda: make_controller("nmpc", role="follower", adapt="off"),
     "los": lambda: make_controller("los", role="follower"),
     "selector": lambda: make_controller(
-        "selector", role="follower", primary=PADDPG, secondary="nmpc+adapt=off"
+        "selector", role="follower", primary=PAPER_PDDPG, secondary="nmpc+adapt=off"
     ),
 }
 
@@ -103,7 +103,7 @@ def square(
     in its rigid-offset (default) or printed form."""
     return _episode(
         "school/square",
-        [PADDPG, SQUARE_FOLLOWERS[follower]()],
+        [PAPER_PDDPG, SQUARE_FOLLOWERS[follower]()],
         plant,
         seed,
         names=["pddpg", follower],

@@ -254,6 +254,17 @@ random = SUITE.add()(
 )
 
 
+def thrust_scale_range(value) -> tuple[float, float]:
+    """``leader_thrust_scale`` as (lo, hi) with 0 < lo <= hi <= 1, else InputError naming it."""
+    try:
+        scale = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        scale = ()
+    if not (len(scale) == 2 and 0 < scale[0] <= scale[1] <= 1):
+        raise InputError(f"leader_thrust_scale={value!r}: expected 0 < lo <= hi <= 1")
+    return scale
+
+
 class FollowMission(TargetTask):
     """One follower behind a virtual leader on a random mission: the follower trainer's episodes.
 
@@ -286,12 +297,7 @@ class FollowMission(TargetTask):
         if isinstance(leader_controller, str):
             leader_controller = leader_from_spec(leader_controller)
         self.leader_controller = leader_controller
-        scale = tuple(float(v) for v in leader_thrust_scale)
-        if not (len(scale) == 2 and 0 < scale[0] <= scale[1] <= 1):
-            raise InputError(
-                f"leader_thrust_scale={leader_thrust_scale!r}: expected 0 < lo <= hi <= 1"
-            )
-        self.leader_thrust_scale = scale
+        self.leader_thrust_scale = thrust_scale_range(leader_thrust_scale)
         self.d_max = check_positive("d_max", d_max)
         self.mission: Mission | None = None
         self.leader = np.zeros(6)  # the virtual leader's state
