@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fishmj.controllers import make_controller
+from fishmj.controllers import controller_from_spec, make_controller
 from fishmj.controllers.base import action_bounds
 from fishmj.errors import InputError
 from fishmj.geometry import target_error
@@ -46,13 +46,13 @@ def test_los_nan_state_raises():
         make_controller("los").act(np.array([0, 0, np.nan, 0, 0, 0]), np.array([1.0, 1.0]))
 
 
-@pytest.mark.parametrize("name", ["los", "nmpc"])
+@pytest.mark.parametrize("name", ["los", "nmpc+standoff=0"])  # onto each point, as the leader
 def test_follows_circle(name):
     """Sec. 4.2.2: 200 points on the circle, the next one once within 0.3 m."""
     c = paper()["scenarios"]["circle"]
     ang = 2 * np.pi * np.arange(c["points"]) / c["points"]
     points = np.array(c["center"]) + c["radius"] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
-    ctrl, plant = make_controller(name), make_plant("analytic")
+    ctrl, plant = controller_from_spec(name), make_plant("analytic")
     s, i, dist = plant.reset()[0], 0, []
     for _ in range(600):
         if target_error(s, points[i % len(points)])[0] < c["switch_distance"]:

@@ -11,7 +11,12 @@ import pytest
 from fishmj.controllers import make_controller
 from fishmj.controllers.base import action_bounds
 from fishmj.controllers.multi import ControllerGroup
-from fishmj.controllers.nmpc import NMPCController, heading_reference
+from fishmj.controllers.nmpc import (
+    FOLLOWER_STANDOFF,
+    NMPCController,
+    heading_reference,
+    standoff_target,
+)
 from fishmj.controllers.nmpc_condensed import box_qp
 from fishmj.dynamics import rollout
 from fishmj.errors import InputError
@@ -33,7 +38,7 @@ def run(ctrl, plant_name: str, start, target, steps: int) -> tuple[np.ndarray, n
 
 
 def test_converges_to_fixed_target_analytic():
-    ctrl = NMPCController()
+    ctrl = NMPCController(standoff=0)  # the paper's objective: on the point
     states, actions = run(ctrl, "analytic", START, TARGET, 150)
     assert target_error(states[-1], TARGET)[0] < 0.05
     low, high = action_bounds("follower")
@@ -46,10 +51,27 @@ def test_converges_to_fixed_target_analytic():
     reason="fishmj.plants.mujoco (the MuJoCo plant) is not in this checkout yet",
 )
 def test_converges_to_fixed_target_mujoco():
-    ctrl = NMPCController()
+    ctrl = NMPCController(standoff=0)
     states, _ = run(ctrl, "mujoco", START, TARGET, 200)
     assert target_error(states[-1], TARGET)[0] < 0.1
     assert ctrl.summary()["fallbacks"] == 0
+
+
+def test_a_follower_keeps_its_standoff_short_of_the_target():
+    """By default a follower holds station ``FOLLOWER_STANDOFF`` short of its point on the line
+    of sight (the leader goes onto its waypoint); the reference is that point, or the fish's own
+    position when nearer; a negative or NaN standoff is an InputError naming it."""
+    assert NMPCController(role="leader").standoff == 0 and FOLLOWER_STANDOFF > 0
+    state = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(standoff_target(state, np.array([4.0, 5.0]), 0.5), [3.7, 4.6])
+    np.testing.assert_allclose(standoff_target(state, np.array([1.1, 1.0]), 0.5), [1.0, 1.0])
+    follower = NMPCController()
+    states, _ = run(follower, "analytic", START, TARGET, 150)
+    d = target_error(states[-1], TARGET)[0]
+    assert 0.5 * FOLLOWER_STANDOFF < d < 1.5 * FOLLOWER_STANDOFF
+    for bad in (-0.1, float("nan")):
+        with pytest.raises(InputError, match="standoff"):
+            NMPCController(standoff=bad)
 
 
 def test_solver_bounds_hold_for_the_leader():
@@ -108,7 +130,7 @@ def test_iteration_cap_fails_safely():
 def test_cold_start_behind_is_rescued_by_ipopt():
     """From rest with the target straight behind, the exact-Hessian SQP stalls; IPOPT rescues
     the step and its plan warm-starts the SQP from then on."""
-    ctrl = NMPCController(solver="sqp")
+    ctrl = NMPCController(solver="sqp", standoff=0)
     states, _ = run(ctrl, "analytic", np.zeros(6), np.array([-2.0, 0.0]), 150)
     assert ctrl.stats[0].status.startswith("rescued:")
     assert all(st.status == "ok" for st in ctrl.stats[1:])
@@ -133,7 +155,7 @@ def test_heading_reference_unwraps_near_current_heading():
 
 
 def test_followers_share_one_solver_and_keep_their_own_plans():
-    group = ControllerGroup.of("nmpc", 3)
+    group = ControllerGroup.of("nmpc", 3, standoff=0)
     assert len({id(c._solver) for c in group.controllers}) == 1
     plant = make_plant("analytic", n_fish=3)
     states = plant.reset(np.array([[0, 0, 0, 0, 0, 0], [1, 0, 1, 0, 0, 0], [0, 1, 2, 0, 0, 0.0]]))
@@ -203,7 +225,7 @@ def test_condensed_without_compiler_gives_the_same_numbers(monkeypatch):
 
 def test_condensed_cold_start_behind_needs_no_rescue():
     """Where the SQP stalls (test above), the eigenvalue-modified Newton steps converge."""
-    ctrl = NMPCController()
+    ctrl = NMPCController(standoff=0)
     states, _ = run(ctrl, "analytic", np.zeros(6), np.array([-2.0, 0.0]), 150)
     assert all(st.status == "ok" for st in ctrl.stats)
     assert target_error(states[-1], np.array([-2.0, 0.0]))[0] < 0.05

@@ -21,7 +21,9 @@ PAPER_FOLLOWER = data_path("policies", "follower_np5_paper.npz")
     "text, role, cls, expect",
     [
         ("los", "leader", LOSController, {}),
-        ("nmpc", "follower", NMPCController, {}),
+        ("nmpc", "follower", NMPCController, {"standoff": 0.2}),
+        ("nmpc+standoff=0", "follower", NMPCController, {"standoff": 0}),
+        ("nmpc", "leader", NMPCController, {"standoff": 0}),
         ("pddpg", "leader", PDDPGController, {"policy": "leader_np5.npz", "lead": 0}),
         ("pddpg", "follower", PDDPGController, {"policy": "follower_np5.npz", "lead": 5}),
         ("pddpg+lead=0", "follower", PDDPGController, {"lead": 0, "predict": True}),
@@ -44,6 +46,8 @@ def test_good_specs_build_the_controller_with_their_options(text, role, cls, exp
         assert ctrl.policy_path == PAPER_FOLLOWER
     if "lead" in expect:
         assert ctrl.distance_lead == expect["lead"]
+    if "standoff" in expect:
+        assert ctrl.standoff == expect["standoff"]
     predict = expect.get("predict", "predict=off" not in text)
     assert not isinstance(ctrl, PDDPGController) or ctrl.predict_at_test is predict
 
@@ -73,7 +77,8 @@ def test_canonical_text_round_trips(text, canonical):
             "pddpg+speed=1",
             "pddpg has no option 'speed' (its options: np, predict, paper, lead, adapt)",
         ),
-        ("nmpc+lead=0", "nmpc has no option 'lead' (its options: adapt)"),
+        ("nmpc+lead=0", "nmpc has no option 'lead' (its options: adapt, standoff)"),
+        ("nmpc+standoff=-0.1", "+standoff expects a finite number >= 0"),
         ("los+adapt", "los has no option 'adapt' (it takes none)"),
         ("los+predict", "los has no option 'predict'"),
         ("los:x.npz", "los takes no policy file"),

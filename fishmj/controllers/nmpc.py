@@ -19,6 +19,14 @@ Measured on ``school/square`` (analytic plant, LOS leader) it shortened the foll
 (0.38 -> 0.29 m) but, by catching the target and circling it, raised the phi_sg error of the
 mirrored follower from 12 to 46 deg RMSE, so it is not the default.
 
+Standoff (``standoff``, 0.2 m for a follower by default, 0 for the leader; ours, issue 30):
+the position reference is the point ``standoff`` m short of the target on the fish's line of
+sight to it, so a follower keeps station behind its moving eq (1) point, pointing at it, instead
+of on it, where the bearing (the paper's phi_sg) swings with every centimetre. Without it, in a
+0.2 m/s cross-current the adapted model holds the point at 0.13-0.2 m while crabbing 30-45 deg,
+and phi_sg reads the crab angle. ``nmpc+standoff=0`` is the paper's objective (``fishmj
+reproduce`` runs it); docs/choices.md and docs/experiments.md have what it measured.
+
 At a fixed target the fish, which cannot swim backwards or sideways, spirals in and ends
 turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
 vehicle to a point); the fix-point test bounds that distance.
@@ -60,6 +68,16 @@ HORIZON = int(_PAPER["horizon_steps"])
 Q = tuple(_PAPER["Q"])
 R = tuple(_PAPER["R"] * 2)  # printed diag{0.005}: the same weight on both inputs
 K = tuple(_PAPER["K"] * 3)  # printed diag{0.5}: on the three error components
+FOLLOWER_STANDOFF = 0.2  # m: a follower's default standoff (module docstring)
+
+
+def standoff_target(state: np.ndarray, target: np.ndarray, standoff: float) -> np.ndarray:
+    """The point ``standoff`` m short of ``target`` on the fish's line of sight to it (the
+    fish's own position when nearer): the position reference of a follower that keeps station
+    behind its moving eq (1) point instead of on it (``standoff``, module docstring)."""
+    offset = np.asarray(target, float) - state[:2]
+    d = float(np.hypot(*offset))
+    return target - offset * min(standoff / d, 1.0) if d > 0 else np.array(target, float)
 
 
 def heading_reference(state: np.ndarray, target: np.ndarray) -> float:
@@ -105,8 +123,14 @@ class NMPCController(Controller):
         target_motion: str = "static",
         jump_distance: float = 0.5,
         adapt: bool | str = "current",
+        standoff: float | None = None,
     ):
         super().__init__(role, params, dt)
+        if standoff is None:
+            standoff = FOLLOWER_STANDOFF if role == "follower" else 0.0
+        if not (np.isfinite(standoff) and standoff >= 0):
+            raise InputError(f"standoff={standoff}: expected metres >= 0")
+        self.standoff = float(standoff)
         self.estimator = make_estimator(adapt, params, self.dt)
         self.config = OCPConfig(
             params,
@@ -156,8 +180,9 @@ class NMPCController(Controller):
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         w0 = self._initial_guess(state)
+        reference = standoff_target(state, target, self.standoff) if self.standoff else target
         p = np.concatenate(
-            [state, target, self._target_velocity(target), [heading_reference(state, target)]]
+            [state, reference, self._target_velocity(target), [heading_reference(state, target)]]
             + self._adapted()
         )
         sol, why, self._last_iterations = self._solve(self._solver, w0, p)

@@ -117,7 +117,15 @@ OPTIONS: dict[str, dict[str, Option]] = {
         "lead": Option(float, "distance_lead", "the distance lead in control periods"),
         "adapt": _ADAPT,
     },
-    "nmpc": {"adapt": _ADAPT},
+    "nmpc": {
+        "adapt": _ADAPT,
+        "standoff": Option(
+            float,
+            "standoff",
+            "keep station this many metres short of the target on the line of sight (a "
+            "follower's default 0.2, the leader's 0)",
+        ),
+    },
 }
 
 

@@ -17,7 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from fishmj import suite
-from fishmj.controllers import Controller, make_controller
+from fishmj.controllers import Controller, controller_from_spec, make_controller
 from fishmj.controllers.pddpg import POLICY_DIR, PDDPGController
 from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
@@ -25,6 +25,7 @@ from fishmj.suite.episode import Episode
 
 SWEEP_POLICIES = POLICY_DIR / "sweep"
 PAPER_PDDPG = "pddpg+adapt=off"  # the shipped PDDPG policy of the fish's role on the paper's model
+PAPER_NMPC = "nmpc+adapt=off+standoff=0"  # eqs 12-17 as printed: the fixed model, on the point
 
 
 def leader_policy(n_p: int, folder: Path = SWEEP_POLICIES) -> Path | None:
@@ -81,10 +82,10 @@ PAPER_FOLLOWER = POLICY_DIR / "follower_np5_paper.npz"
 SQUARE_FOLLOWERS: dict[str, Callable[[], Controller]] = {
     "pddpg": lambda: make_controller("pddpg", role="follower", adapt="off"),
     "pddpg_paper": lambda: PDDPGController(role="follower", policy=PAPER_FOLLOWER, adapt="off"),
-    "nmpc": lambda: make_controller("nmpc", role="follower", adapt="off"),
+    "nmpc": lambda: controller_from_spec(PAPER_NMPC, "follower"),
     "los": lambda: make_controller("los", role="follower"),
     "selector": lambda: make_controller(
-        "selector", role="follower", primary=PAPER_PDDPG, secondary="nmpc+adapt=off"
+        "selector", role="follower", primary=PAPER_PDDPG, secondary=PAPER_NMPC
     ),
 }
 
