@@ -44,6 +44,22 @@ def test_reaching_the_target_outscores_hovering_short_of_it(plant, stop):
         assert reach.episode_return > hover.episode_return
 
 
+@pytest.mark.parametrize("task", ["fish/circle", "school/square"])
+def test_swimming_the_route_outscores_parking_short_of_its_first_waypoint(task):
+    """A route's fish (the circle's, a school's leader) is paid for the waypoints it reached:
+    stopping 0.4 m short of the first one, where it keeps a reward near 1, earns less than
+    swimming on (the followers swim LOS either way)."""
+    returns = []
+    for leader in (Hover(0.6), "los"):
+        env = suite.load_name(task, task_kwargs={"random": 0, "plant": "analytic"})
+        policy = ControllerPolicy(env.task, [leader] + ["los"] * (env.task.n_controlled - 1))
+        episode = run_episode(env, policy)
+        returns.append(episode.episode_return)
+        reached, length = env.task.route()
+        assert length[0] > 1 and bool(reached[0] == 0) == (leader != "los")
+    assert returns[1] > returns[0]
+
+
 @pytest.mark.parametrize("task", ["fish/cruise", "school/follow"])
 def test_the_success_step_pays_the_best_reward_to_the_time_limit(task):
     env, ep = _episode("los", "analytic", 0, task)

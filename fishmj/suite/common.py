@@ -9,7 +9,10 @@ Conventions (documented choices):
   ``leader``, the leader's state as its sensors report it (what a follower sees of it).
 * ``get_reward`` is suite-style in [0, 1]: a Gaussian tolerance on d_sg (1 inside the success
   distance, 0.1 at ``reward_margin`` beyond it) weighted by heading alignment (3 + cos phi_sg)/4,
-  averaged over controlled fish.
+  averaged over controlled fish. A fish on a route of K waypoints (the circle's fish, a school's
+  leader) is paid (k + that reward) / K, k the waypoints it has reached: reaching a waypoint
+  turns its target to the next, far one, and without k a fish parked just short of its first
+  waypoint would out-earn one that swims the route.
 * Episodes end (discount 0) when a fish leaves the pool, and when the task's mission is
   accomplished. Success is *absorbing*: its last step pays the best per-step reward (1) for
   itself and for every step left to the time limit, what an absorbing goal state would keep
@@ -271,12 +274,19 @@ class TargetTask(base.Task):
         """Whether the episode ends in its absorbing success state (mission accomplished)."""
         return self._mission_over(physics) and self.success(physics)
 
+    def route(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per controlled fish, the waypoints of its route it has reached and their number: (0, 1)
+        for a fish with one target; tasks whose fish follow waypoints say so."""
+        return np.zeros(self.n_controlled), np.ones(self.n_controlled)
+
     def get_reward(self, physics: FishPhysics) -> float:
         """The per-step reward; on the absorbing success step, 1 for it and each step left."""
         if self.absorbed(physics):
             return float(1 + self.steps_left(physics))
         d, phi = self.errors(physics)
-        return float(np.mean(step_reward(d, phi, self.success_distance, self.reward_margin)))
+        reached, length = self.route()
+        closeness = step_reward(d, phi, self.success_distance, self.reward_margin)
+        return float(np.mean((reached + closeness) / length))
 
     # ----- metrics of recorded episodes ------------------------------------------------
     def metrics(self, episode: Episode) -> dict:

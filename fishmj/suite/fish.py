@@ -190,6 +190,9 @@ class Circle(TargetTask):
     def _mission_over(self, physics: FishPhysics) -> bool:
         return self.tracker.done
 
+    def route(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([self.tracker.index]), np.array([len(self.tracker.points)])
+
     def metrics(self, episode: Episode) -> dict:
         """Adds ``steady_distance_m``: the mean distance to the current target point from
         ``CIRCLE_STEADY_S`` on (NaN for a shorter episode, with ``steady_distance_note``

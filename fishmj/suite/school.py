@@ -176,6 +176,13 @@ class School(TargetTask):
     def _mission_over(self, physics: FishPhysics) -> bool:
         return self.tracker.done
 
+    def route(self) -> tuple[np.ndarray, np.ndarray]:
+        """The leader's waypoints when the agent drives it; the followers hold one point each."""
+        reached, length = super().route()
+        if self.controlled[0] == self.leader_index:
+            reached[0], length[0] = self.tracker.index, len(self.tracker.points)
+        return reached, length
+
     def metrics(self, episode: Episode) -> dict:
         """Adds the ``leader``'s entry and one per follower: its controller, and phi_sg's RMSE
         and MAE and the mean distance over ``SQUARE_WINDOW_S`` (NaN for a shorter episode)."""
