@@ -59,9 +59,10 @@ def test_converges_to_fixed_target_mujoco():
 
 def test_a_follower_keeps_its_standoff_short_of_the_target():
     """By default a follower holds station ``FOLLOWER_STANDOFF`` short of its point on the line
-    of sight (the leader goes onto its waypoint); the reference is that point, or the fish's own
-    position when nearer; a negative or NaN standoff is an InputError naming it."""
-    assert NMPCController(role="leader").standoff == 0 and FOLLOWER_STANDOFF > 0
+    of sight (the leader goes onto its waypoints whatever it is given); the reference is that
+    point, or the fish's own position when nearer; a negative or NaN standoff is an
+    InputError naming it."""
+    assert NMPCController(role="leader", standoff=0.5).standoff == 0 and FOLLOWER_STANDOFF > 0
     state = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
     np.testing.assert_allclose(standoff_target(state, np.array([4.0, 5.0]), 0.5), [3.7, 4.6])
     np.testing.assert_allclose(standoff_target(state, np.array([1.1, 1.0]), 0.5), [1.0, 1.0])

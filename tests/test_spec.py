@@ -23,7 +23,7 @@ PAPER_FOLLOWER = data_path("policies", "follower_np5_paper.npz")
         ("los", "leader", LOSController, {}),
         ("nmpc", "follower", NMPCController, {"standoff": 0.2}),
         ("nmpc+standoff=0", "follower", NMPCController, {"standoff": 0}),
-        ("nmpc", "leader", NMPCController, {"standoff": 0}),
+        ("nmpc+standoff=0.3", "leader", NMPCController, {"standoff": 0}),
         ("pddpg", "leader", PDDPGController, {"policy": "leader_np5.npz", "lead": 0}),
         ("pddpg", "follower", PDDPGController, {"policy": "follower_np5.npz", "lead": 5}),
         ("pddpg+lead=0", "follower", PDDPGController, {"lead": 0, "predict": True}),

@@ -19,7 +19,8 @@ Measured on ``school/square`` (analytic plant, LOS leader) it shortened the foll
 (0.38 -> 0.29 m) but, by catching the target and circling it, raised the phi_sg error of the
 mirrored follower from 12 to 46 deg RMSE, so it is not the default.
 
-Standoff (``standoff``, 0.2 m for a follower by default, 0 for the leader; ours, issue 30):
+Standoff (``standoff``, a follower's, 0.2 m by default; the leader steers onto its waypoints;
+ours, issue 30):
 the position reference is the point ``standoff`` m short of the target on the fish's line of
 sight to it, so a follower keeps station behind its moving eq (1) point, pointing at it, instead
 of on it, where the bearing (the paper's phi_sg) swings with every centimetre. Without it, in a
@@ -123,14 +124,12 @@ class NMPCController(Controller):
         target_motion: str = "static",
         jump_distance: float = 0.5,
         adapt: bool | str = "current",
-        standoff: float | None = None,
+        standoff: float = FOLLOWER_STANDOFF,
     ):
         super().__init__(role, params, dt)
-        if standoff is None:
-            standoff = FOLLOWER_STANDOFF if role == "follower" else 0.0
         if not (np.isfinite(standoff) and standoff >= 0):
             raise InputError(f"standoff={standoff}: expected metres >= 0")
-        self.standoff = float(standoff)
+        self.standoff = float(standoff) if role == "follower" else 0.0  # a leader reaches waypoints
         self.estimator = make_estimator(adapt, params, self.dt)
         self.config = OCPConfig(
             params,

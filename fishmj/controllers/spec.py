@@ -122,8 +122,8 @@ OPTIONS: dict[str, dict[str, Option]] = {
         "standoff": Option(
             float,
             "standoff",
-            "keep station this many metres short of the target on the line of sight (a "
-            "follower's default 0.2, the leader's 0)",
+            "a follower keeps station this many metres short of its target on the line of "
+            "sight (default 0.2; the leader steers onto its waypoints)",
         ),
     },
 }
