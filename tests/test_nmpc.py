@@ -8,12 +8,13 @@ import logging
 import numpy as np
 import pytest
 
-from fishmj.controllers import make_controller
+from fishmj.controllers import controller_from_spec, make_controller
 from fishmj.controllers.base import action_bounds
 from fishmj.controllers.multi import ControllerGroup
 from fishmj.controllers.nmpc import (
     FOLLOWER_STANDOFF,
     NMPCController,
+    Q,
     heading_reference,
     standoff_target,
 )
@@ -73,6 +74,15 @@ def test_a_follower_keeps_its_standoff_short_of_the_target():
     for bad in (-0.1, float("nan")):
         with pytest.raises(InputError, match="standoff"):
             NMPCController(standoff=bad)
+
+
+def test_heading_option_sets_qs_heading_weight(monkeypatch):
+    """``nmpc+heading=W`` replaces the paper's 0.2 on the heading error in Q, nothing else."""
+    monkeypatch.setenv("FISHMJ_COMPILE", "0")  # a new OCP: CasADi's virtual machine, no C build
+    ctrl = controller_from_spec("nmpc+heading=2")
+    assert ctrl.config.Q == (Q[0], Q[1], 2.0) and NMPCController().config.Q == Q
+    states, _ = run(ctrl, "analytic", START, TARGET, 5)
+    assert np.all(np.isfinite(states))
 
 
 def test_solver_bounds_hold_for_the_leader():

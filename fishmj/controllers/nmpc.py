@@ -125,8 +125,11 @@ class NMPCController(Controller):
         jump_distance: float = 0.5,
         adapt: bool | str = "current",
         standoff: float = FOLLOWER_STANDOFF,
+        heading_weight: float | None = None,
     ):
         super().__init__(role, params, dt)
+        if heading_weight is not None:
+            Q = (Q[0], Q[1], float(heading_weight))
         if not (np.isfinite(standoff) and standoff >= 0):
             raise InputError(f"standoff={standoff}: expected metres >= 0")
         self.standoff = float(standoff) if role == "follower" else 0.0  # a leader reaches waypoints

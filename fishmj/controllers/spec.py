@@ -125,6 +125,7 @@ OPTIONS: dict[str, dict[str, Option]] = {
             "a follower keeps station this many metres short of its target on the line of "
             "sight (default 0.2; the leader steers onto its waypoints)",
         ),
+        "heading": Option(float, "heading_weight", "Q's weight on the heading error (paper: 0.2)"),
     },
 }
 
