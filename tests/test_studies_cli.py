@@ -79,6 +79,9 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
     lines = (tmp_path / "cells.jsonl").read_text().splitlines()
     assert len(lines) == 12  # nothing was run again
     assert [c.get("score") for c in again["cells"]] == [c.get("score") for c in out["cells"]]
+    # the cells' own time is kept across the resume (the report says it beside the run's own)
+    assert again["cell_seconds"] == out["cell_seconds"] > 0
+    assert f"{out['cell_seconds']:.0f} s of cell time" in (tmp_path / "report.md").read_text()
 
 
 def test_robustness_tiny_grid_runs_the_new_knobs_and_the_headline(tmp_path, capsys):

@@ -219,6 +219,8 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
         ],
         "n_mujoco_conditions": len({same[c.label] for c in conds if c.plant != EXACT}),
         "n_cells": len({r["key"] for r in records}),
+        # the cells' own run time, whichever run of the study ran them (a resume reruns none)
+        "cell_seconds": sum({r["key"]: r["seconds"] for r in records}.values()),
         "n_errors": sum(1 for r in {r["key"]: r for r in records}.values() if r["error"]),
         "errors": first_errors(records),
         "table": [

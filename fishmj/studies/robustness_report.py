@@ -187,7 +187,9 @@ def markdown(report: dict) -> str:
         "",
         *headline(report),
         "",
-        f"Scores 0-1000; a seed's score is its mean over {', '.join(report['tasks'])}; "
+        "Scores 0-1000 (the suite's return per step: closeness and heading, a route's fish "
+        "paid for the waypoints it reached, success absorbing; docs/choices.md, Suite reward); "
+        f"a seed's score is its mean over {', '.join(report['tasks'])}; "
         f"{level} t-intervals over {report['seeds']} seed{'s' * (report['seeds'] != 1)}; drops "
         "from the exact twin are paired by seed.",
         "",
@@ -209,7 +211,9 @@ def markdown(report: dict) -> str:
     lines += [
         "## Set-up and findings",
         "",
-        f"{report['n_cells']} cells ({report['n_errors']} failed) in {report['seconds']:.0f} s "
+        f"{report['n_cells']} cells ({report['n_errors']} failed), "
+        f"{report['cell_seconds']:.0f} s of cell time, the run that wrote this "
+        f"{report['seconds']:.0f} s (cells already in `cells.jsonl` are not rerun), "
         f"on {report.get('machine', 'an unrecorded machine')}; "
         f"controllers {', '.join(report['controllers'])}; time limits "
         + ", ".join(f"{t} {s:g} s" for t, s in report["time_limits"].items())
