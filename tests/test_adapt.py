@@ -214,4 +214,7 @@ def test_currents_study_tables_every_condition(tmp_path, capsys, monkeypatch):
     }
     assert out["conditions"]["-y"] == {"current": [0.0, -0.2]} and not out["errors"]
     assert rows[("los", "still")]["score_ratio"] == 1.0
+    for (_, cond), row in rows.items():  # each score against LOS's under the same current
+        assert row["score_vs_los"] == row["score"] / rows[("los", cond)]["score"]
+    assert any(t.startswith("score / los's") for t in out["tables"])
     assert (tmp_path / "currents.json").is_file()

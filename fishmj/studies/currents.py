@@ -5,7 +5,10 @@ controller spec driving every fish, still water and the four currents, a few see
 controller and condition: the suite-style score (:mod:`fishmj.studies.cells`), the followers'
 phi_sg RMSE over the task's window (mean over followers and seeds), and both as ratios of the
 controller's own still-water figures; ``holds`` says whether a condition keeps >= 0.95 of the
-still-water score with the RMSE within 1.25 x (issue 30's first must-show).
+still-water score with the RMSE within 1.25 x (issue 30's first must-show). With ``los`` among
+the controllers, ``score_vs_los`` is each score over LOS's under the same condition: a current
+slows every leader's progress along the route, which the score pays, so the issue compares
+against LOS there rather than against still water.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ CONDITIONS = ("still", *DIRECTIONS)
 CONTROLLERS = ("nmpc+adapt=off", "nmpc", "pddpg+adapt=off", "pddpg", "los")
 SEEDS = 3
 SCORE_KEPT, RMSE_GROWTH = 0.95, 1.25  # the must-show's bounds
+BASELINE = "los"  # the controller every score is also compared with, condition by condition
 
 
 @dataclass
@@ -87,6 +91,10 @@ def summarise(labelled: list[tuple[str, dict]], controllers: list[str]) -> list[
                     row["score_ratio"] >= SCORE_KEPT and row["rmse_ratio"] <= RMSE_GROWTH
                 )
             out.append(row)
+    los = {r["condition"]: r["score"] for r in out if r["controller"] == BASELINE}
+    for row in out:
+        if row["condition"] in los:
+            row["score_vs_los"] = row["score"] / los[row["condition"]]
     return out
 
 
@@ -114,7 +122,11 @@ def tables(rows: list[dict], controllers: list[str]) -> list[str]:
         text_table("phi_sg RMSE deg", labels, controllers, matrix("phi_rmse_deg"), "{:.1f}"),
         text_table("score / still", labels, controllers, matrix("score_ratio"), "{:.3f}"),
         text_table("RMSE / still", labels, controllers, matrix("rmse_ratio"), "{:.2f}"),
-    ]
+    ] + (
+        [text_table("score / los's", labels, controllers, matrix("score_vs_los"), "{:.3f}")]
+        if BASELINE in controllers
+        else []
+    )
 
 
 def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
