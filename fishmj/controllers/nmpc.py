@@ -125,11 +125,8 @@ class NMPCController(Controller):
         jump_distance: float = 0.5,
         adapt: bool | str = "current",
         standoff: float = FOLLOWER_STANDOFF,
-        heading_weight: float | None = None,
     ):
         super().__init__(role, params, dt)
-        if heading_weight is not None:
-            Q = (Q[0], Q[1], float(heading_weight))
         if not (np.isfinite(standoff) and standoff >= 0):
             raise InputError(f"standoff={standoff}: expected metres >= 0")
         self.standoff = float(standoff) if role == "follower" else 0.0  # a leader reaches waypoints
@@ -182,9 +179,13 @@ class NMPCController(Controller):
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         w0 = self._initial_guess(state)
-        reference = standoff_target(state, target, self.standoff) if self.standoff else target
         p = np.concatenate(
-            [state, reference, self._target_velocity(target), [heading_reference(state, target)]]
+            [
+                state,
+                standoff_target(state, target, self.standoff),
+                self._target_velocity(target),
+                [heading_reference(state, target)],
+            ]
             + self._adapted()
         )
         sol, why, self._last_iterations = self._solve(self._solver, w0, p)

@@ -91,6 +91,13 @@ def paper_policy(on: bool, role: Role, policy_dir: Path | None) -> Path:
     return (policy_dir or POLICY_DIR) / f"{role}_np5{paper}.npz"
 
 
+def heading_weight(weight: float, role: Role, policy_dir: Path | None) -> tuple[float, ...]:
+    """NMPC's Q (eq 15) with ``weight`` on the heading error in place of the paper's."""
+    from fishmj.controllers.nmpc import Q  # late: CasADi loads slowly
+
+    return (Q[0], Q[1], weight)
+
+
 _ADAPT = Option(
     str,
     "adapt",
@@ -125,7 +132,9 @@ OPTIONS: dict[str, dict[str, Option]] = {
             "a follower keeps station this many metres short of its target on the line of "
             "sight (default 0.2; the leader steers onto its waypoints)",
         ),
-        "heading": Option(float, "heading_weight", "Q's weight on the heading error (paper: 0.2)"),
+        "heading": Option(
+            float, "Q", "Q's weight on the heading error (paper: 0.2)", heading_weight
+        ),
     },
 }
 
@@ -148,8 +157,8 @@ class Spec:
 
     @property
     def reads_policy_folder(self) -> bool:
-        """Whether an option is resolved against the policy folder (``np``)."""
-        return any(OPTIONS[self.name][k].resolve is not None for k in self.options)
+        """Whether an option is resolved against the policy folder (``np``, ``paper``)."""
+        return any(OPTIONS[self.name][k].argument == "policy" for k in self.options)
 
     def kwargs(self, role: Role, policy_dir: Path | None = None) -> dict[str, Any]:
         """The constructor arguments the spec sets for a fish of ``role``; ``policy_dir`` is

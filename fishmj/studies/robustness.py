@@ -203,6 +203,7 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
     )
     conds = list({c.label: c for c, _ in pairs}.values())
     same = same_plant(conds)
+    unique = list({r["key"]: r for r in records}.values())  # a cell shared by conditions once
     report = {
         "study": "robustness",
         "tasks": s.tasks,
@@ -218,10 +219,10 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
             for c in conds
         ],
         "n_mujoco_conditions": len({same[c.label] for c in conds if c.plant != EXACT}),
-        "n_cells": len({r["key"] for r in records}),
+        "n_cells": len(unique),
         # the cells' own run time, whichever run of the study ran them (a resume reruns none)
-        "cell_seconds": sum({r["key"]: r["seconds"] for r in records}.values()),
-        "n_errors": sum(1 for r in {r["key"]: r for r in records}.values() if r["error"]),
+        "cell_seconds": sum(r["seconds"] for r in unique),
+        "n_errors": sum(1 for r in unique if r["error"]),
         "errors": first_errors(records),
         "table": [
             {
@@ -238,7 +239,7 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
             for cond in conds
             if (t, c, cond.label) in means
         ],
-        "cells": [flat_row(r) for r in {r["key"]: r for r in records}.values()],
+        "cells": [flat_row(r) for r in unique],
     }
     report["sensitivity"] = sensitivity(labelled)
     report["n_p"] = n_p_effect(report["sensitivity"])
