@@ -48,45 +48,17 @@ class DDPG:
         with torch.no_grad():
             return nets.actor(self.actor, obs[:, None, :])[:, 0]
 
-    def update(
-        self, b: dict[str, torch.Tensor], actor: bool = True
-    ) -> tuple[torch.Tensor, torch.Tensor]:
+    def update(self, b: dict[str, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
         """One critic and one actor step on batch ``b`` (fields (K, B, dim)); per-slot
-        (critic_loss, actor_loss), each (K,). ``actor=False``: the critic's step alone (the
-        actor and its target held; actor_loss zero), as after a demonstrated warm-up."""
+        (critic_loss, actor_loss), each (K,)."""
         with torch.no_grad():
             critic_loss = self._critic_step(b)
-            actor_loss = self._actor_step(b["obs"]) if actor else torch.zeros_like(critic_loss)
-            if actor:
-                torch._foreach_lerp_(self.actor_target, self.actor, self.cfg.tau)
+            actor_loss = self._actor_step(b["obs"])
+            torch._foreach_lerp_(self.actor_target, self.actor, self.cfg.tau)
             torch._foreach_lerp_(self.critic_target, self.critic, self.cfg.tau)
-        if actor:
-            self._sync("actor_target")
+        self._sync("actor_target")
         self._sync("critic_target")
         return critic_loss, actor_loss
-
-    def clone_step(self, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
-        """One behaviour-cloning step of the actor towards actions ``act`` (K, B, 2) on ``obs``
-        (K, B, obs_dim): Adam on the MSE of its tanh output; per-slot loss (K,)."""
-        with torch.no_grad():
-            pre, inputs = nets.forward(self._low["actor"], obs)
-            out = torch.tanh(pre.float())
-            diff = out - act
-            d_out = diff * (2.0 / diff[0].numel())
-            grads, _ = nets.backward(
-                self._low["actor"], inputs, torch.ops.aten.tanh_backward(d_out, out)
-            )
-            self._step(self.actor, grads, self.actor_opt)
-        self._sync("actor")
-        return diff.square().mean(dim=(1, 2))
-
-    def hold_actor(self) -> None:
-        """After cloning: the target actor is the actor, and the actor's Adam starts afresh
-        (its moments were the cloning loss's)."""
-        with torch.no_grad():
-            torch._foreach_copy_(self.actor_target, [p.detach() for p in self.actor])
-        self._sync("actor_target")
-        self.actor_opt = FusedAdam(self.actor, self.cfg.lr)
 
     def _critic_step(self, b: dict[str, torch.Tensor]) -> torch.Tensor:
         """Critic to y = r + gamma (1 - done) Q'(s', mu'(s')); per-slot MSE (K,)."""

@@ -79,12 +79,6 @@ class TrainConfig:
     learning_starts: int = _opt(
         10_000, "steps of uniform random actions and no updates first (CleanRL's; not printed)"
     )
-    warmup: str = _opt(
-        "uniform",
-        "the warm-up's actions: uniform (random, CleanRL's) or a controller spec (ours, e.g. "
-        "los) whose actions plus the exploration noise fill the buffer, the actor then cloned "
-        "from them and the critic fitted to it before the first update (fishmj/pddpg/warmup.py)",
-    )
     buffer_size: int = _opt(1_000_000, "replay buffer transitions per slot (not printed)")
     exploration_noise: float = _opt(0.1, "Gaussian std on the tanh output (not printed)")
     bf16: bool = _opt(False, "bf16 matmuls with fp32 master weights")
@@ -136,10 +130,6 @@ class TrainConfig:
         for name, ok in checks.items():
             if not ok:
                 raise InputError(f"{name}={getattr(self, name)!r}: out of range")
-        if self.warmup != "uniform":
-            from fishmj.controllers.spec import parse_spec
-
-            parse_spec(self.warmup, "warmup")  # InputError naming a bad spec
         if self.episode_task.ranges and not self.plant.startswith("mujoco"):
             raise InputError(
                 f"task_kwargs randomise: draws MuJoCo plant knobs; plant={self.plant!r} has none"

@@ -34,7 +34,6 @@ from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint
 from fishmj.pddpg.config import UPDATES_PER_STEP, YAW_RATE_THRESHOLD_DEG_S, TrainConfig
 from fishmj.pddpg.env import SuiteBatch
 from fishmj.pddpg.threads import cap_threads, warn_emulated_bf16
-from fishmj.pddpg.warmup import UNIFORM, Demonstrator, learn_from_demonstrations
 
 LOG_COLUMNS = [
     "slot",
@@ -65,11 +64,6 @@ class Trainer:
         self.agent = DDPG(cfg, self.gens)
         self.env = SuiteBatch(cfg, self.gens)
         self.buffer = ReplayBuffer(self.k, cfg.buffer_size, cfg.obs_dim)
-        self.demonstrator = (
-            None
-            if cfg.warmup == UNIFORM
-            else Demonstrator(cfg.warmup, cfg.role, self.k, cfg.thrust_half_range, cfg.moment_limit)
-        )
         self.acc = torch.zeros(self.k, len(_ACC), dtype=torch.float64)
         self.episodes_done = torch.zeros(self.k, dtype=torch.int64)
         self.rows: list[list[float]] = []
@@ -122,12 +116,8 @@ class Trainer:
     def _step(self) -> None:
         cfg = self.cfg
         obs = torch.from_numpy(self.env.obs()).float()
-        if self.steps < cfg.learning_starts and self.demonstrator is None:
+        if self.steps < cfg.learning_starts:
             act = torch.stack([torch.rand(2, generator=g) for g in self.gens]) * 2.0 - 1.0
-        elif self.steps < cfg.learning_starts:
-            shown = self.demonstrator.actions(self.env.states(), self.env.targets)
-            noise = torch.stack([torch.randn(2, generator=g) for g in self.gens])
-            act = (torch.from_numpy(shown).float() + cfg.exploration_noise * noise).clamp(-1, 1)
         else:
             noise = torch.stack([torch.randn(2, generator=g) for g in self.gens])
             act = (self.agent.act(obs) + cfg.exploration_noise * noise).clamp(-1.0, 1.0)
@@ -142,11 +132,6 @@ class Trainer:
         self.acc[:, 4] += 1
         self.acc[:, 5] += torch.from_numpy(tr["predicted"].astype(float))
         self.acc[:, 6] = torch.maximum(self.acc[:, 6], torch.from_numpy(tr["success"] * 1.0))
-        if self.demonstrator is not None:
-            for k in np.flatnonzero(tr["ended"]):
-                self.demonstrator.reset(int(k))
-            if self.steps == cfg.learning_starts and self.buffer.size >= 1:
-                learn_from_demonstrations(self.agent, self.buffer, self.gens, cfg.batch_size)
         if self.steps >= cfg.learning_starts and self.buffer.size >= 1:
             for _ in range(UPDATES_PER_STEP):
                 c_loss, a_loss = self.agent.update(self.buffer.sample(cfg.batch_size, self.gens))
@@ -221,7 +206,6 @@ class Trainer:
             "agent": self.agent.state_dict(),
             **self.buffer.state_dict(),
             **self.env.state_dict(),
-            **(self.demonstrator.state_dict() if self.demonstrator else {}),
         }
         save_checkpoint(self.out / "checkpoint.pt", state)
         self._write_config()
@@ -239,8 +223,6 @@ class Trainer:
         self.agent.load_state_dict(sd["agent"])
         self.buffer.load_state_dict(sd)
         self.env.load_state_dict(sd)
-        if self.demonstrator is not None:
-            self.demonstrator.load_state_dict(sd)
 
     def _write_config(self) -> None:
         atomic_write_text(self.out / "config.json", json.dumps(self.cfg.to_dict(), indent=1))
