@@ -162,10 +162,9 @@ def test_stacked_run_matches_single_run_curve(tmp_path):
         assert np.allclose(rows[rows[:, 0] == k][:, 1:], _log(tmp_path / f"s{k}")[:, 1:], rtol=1e-4)
 
 
-@pytest.mark.parametrize("critic_sees", ["observation", "motion"])
-def test_resume_in_process_continues_identically(tmp_path, critic_sees):
+def test_resume_in_process_continues_identically(tmp_path):
     torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0, 1], critic_sees=critic_sees, **TINY)
+    cfg = TrainConfig(seeds=[0, 1], **TINY)
     Trainer(cfg, tmp_path / "full").run(progress=False)
     part = Trainer(cfg, tmp_path / "cut")
     assert part.run(max_steps=57, progress=False) == "interrupted"

@@ -26,8 +26,7 @@ class DDPG:
     def __init__(self, cfg: TrainConfig, generators: list[torch.Generator]):
         self.cfg = cfg
         self.actor = nets.init_mlp(nets.actor_sizes(cfg.hidden, cfg.obs_dim), generators)
-        self.critic = nets.init_mlp(nets.critic_sizes(cfg.hidden, cfg.critic_obs_dim), generators)
-        self.d = cfg.obs_dim  # the actor's inputs: the first d of a stored state's
+        self.critic = nets.init_mlp(nets.critic_sizes(cfg.hidden, cfg.obs_dim), generators)
         self.actor_target = [p.detach().clone() for p in self.actor]
         self.critic_target = [p.detach().clone() for p in self.critic]
         self.actor_opt = FusedAdam(self.actor, cfg.lr)
@@ -64,7 +63,7 @@ class DDPG:
     def _critic_step(self, b: dict[str, torch.Tensor]) -> torch.Tensor:
         """Critic to y = r + gamma (1 - done) Q'(s', mu'(s')); per-slot MSE (K,)."""
         low = self._low
-        next_act = nets.actor(low["actor_target"], b["next_obs"][..., : self.d])
+        next_act = nets.actor(low["actor_target"], b["next_obs"])
         q_next = nets.critic(low["critic_target"], b["next_obs"], next_act)
         y = b["reward"] + self.cfg.gamma * (1.0 - b["terminal"]) * q_next
         q, inputs = nets.forward(low["critic"], torch.cat([b["obs"], b["act"]], dim=-1))
@@ -78,7 +77,7 @@ class DDPG:
     def _actor_step(self, obs: torch.Tensor) -> torch.Tensor:
         """Actor up Q(s, mu(s)) of the just-updated critic; per-slot -mean Q (K,)."""
         low = self._low
-        pre, a_inputs = nets.forward(low["actor"], obs[..., : self.d])
+        pre, a_inputs = nets.forward(low["actor"], obs)
         act = torch.tanh(pre.float())
         q, c_inputs = nets.forward(low["critic"], torch.cat([obs, act], dim=-1))
         d_q = torch.full(q.shape, -1.0 / q[0].numel())  # d(-mean Q) / dQ

@@ -15,7 +15,7 @@ from functools import cached_property
 from typing import Literal
 
 from fishmj.actuators import Role, action_bounds
-from fishmj.controllers.pddpg.observation import MOTION_DIM, OBSERVATIONS, PREDICT_TARGETS
+from fishmj.controllers.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.paper import paper
@@ -91,12 +91,6 @@ class TrainConfig:
         "paper",
         "paper: eq (9)'s (d~, phi~); target_velocity (ours): plus the target's body-frame "
         "velocity from successive targets, in training and at test time alike",
-    )
-    critic_sees: Literal["observation", "motion"] = _opt(
-        "observation",
-        "the critic's inputs: the actor's observation (the paper) or that and the fish's own "
-        "motion (u, v, r) (ours, an asymmetric critic; the actor and the policy file keep the "
-        "observation)",
     )
     predict_target: Literal["hold", "velocity"] = _opt(
         "hold",
@@ -174,12 +168,6 @@ class TrainConfig:
     def obs_dim(self) -> int:
         """Network inputs of ``observation``."""
         return OBSERVATIONS[self.observation]
-
-    @property
-    def critic_obs_dim(self) -> int:
-        """What the buffer stores per state and the critic reads: the observation, then
-        ``MOTION_DIM`` motion features when ``critic_sees="motion"``."""
-        return self.obs_dim + (MOTION_DIM if self.critic_sees == "motion" else 0)
 
     @property
     def slots(self) -> list[tuple[int, int]]:

@@ -42,7 +42,6 @@ import torch
 
 from fishmj.controllers.pddpg.observation import (
     TargetVelocity,
-    motion_features,
     observe_as,
     predict,
     predicted_target,
@@ -166,9 +165,6 @@ class SuiteBatch:
         next_obs = self._observe(stored, stored_targets)
         rew = reward(next_obs, obs[:, 1], d_offset=self.d_offset)
         real_rew = reward(real_next_obs, obs[:, 1], d_offset=self.d_offset)
-        if c.critic_sees == "motion":  # what the critic reads besides (buffer only)
-            obs = np.concatenate([obs, motion_features(s_t)], axis=-1)
-            next_obs = np.concatenate([next_obs, motion_features(stored)], axis=-1)
         out = {
             "obs": obs,
             "act": np.asarray(net_action, float),

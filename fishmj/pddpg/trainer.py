@@ -63,7 +63,7 @@ class Trainer:
         self.gens = [torch.Generator().manual_seed(seed) for seed, _ in cfg.slots]
         self.agent = DDPG(cfg, self.gens)
         self.env = SuiteBatch(cfg, self.gens)
-        self.buffer = ReplayBuffer(self.k, cfg.buffer_size, cfg.critic_obs_dim)
+        self.buffer = ReplayBuffer(self.k, cfg.buffer_size, cfg.obs_dim)
         self.acc = torch.zeros(self.k, len(_ACC), dtype=torch.float64)
         self.episodes_done = torch.zeros(self.k, dtype=torch.int64)
         self.rows: list[list[float]] = []

@@ -29,10 +29,6 @@ PREDICT_TARGETS = ("hold", "velocity")  # where a prediction N_p periods ahead p
 V_NORM = 0.5  # m/s: about the follower's top speed (0.465 m/s at 8 N, analytic)
 K_V = 10.0  # scale-up of the normalised velocity, like eq (9)'s k1
 V_JUMP = 2.0  # m/s: a faster apparent target motion is a target switch, not motion
-# The fish's own (u, v, r) scaled to eq (9)'s range (~7 at 0.35 m/s, ~6 at 1.25 rad/s): what an
-# asymmetric critic sees besides the observation (TrainConfig.critic_sees; training only).
-MOTION_SCALE = (20.0, 20.0, 5.0)
-MOTION_DIM = len(MOTION_SCALE)
 
 
 class TargetVelocity:
@@ -51,11 +47,6 @@ class TargetVelocity:
         v = np.zeros(2) if self.previous is None else (target - self.previous) / self.dt
         self.previous = target.copy()
         return v if np.hypot(*v) <= V_JUMP else np.zeros(2)
-
-
-def motion_features(states: np.ndarray) -> np.ndarray:
-    """The body-frame velocities (u, v, r) of ``states`` (..., 6) times ``MOTION_SCALE``."""
-    return np.asarray(states, float)[..., 3:6] * np.asarray(MOTION_SCALE)
 
 
 def body_frame(states: np.ndarray, vectors: np.ndarray) -> np.ndarray:
