@@ -63,3 +63,26 @@ def test_headline_means_intervals_worst_and_drop():
     assert head["ci"] == pytest.approx([700 - half, 700 + half])
     assert head["worst_condition"] == "thrust gain 0.7" and head["worst"] == pytest.approx(550)
     assert head["drop"] == pytest.approx(0.3) and head["worst_drop"] == pytest.approx(0.45)
+
+
+def test_every_headline_is_also_compared_with_los_paired_by_seed():
+    """Another controller's mean and worst condition less LOS's, seed by seed: a gap that is
+    the same on every seed has a zero-width interval, whatever the seeds' own spread."""
+    nominal = Condition("plant", "mujoco")
+    weak = Condition("thrust_gain", "thrust gain 0.7", knobs={"thrust_gain": 0.7})
+    scores = {
+        "los": [(nominal, (900, 700)), (weak, (600, 400))],
+        "c": [(nominal, (890, 690)), (weak, (620, 420))],
+    }
+    records = [
+        {"condition": cond, "cell": {"controller": ctrl, "seed": seed, "task": "a"}}
+        | {"result": {"score": s}}
+        for ctrl, per_cond in scores.items()
+        for cond, per_seed in per_cond
+        for seed, s in enumerate(per_seed)
+    ]
+    head = sensitivity(records)
+    assert "vs_baseline" not in head["los"]
+    assert head["c"]["vs_baseline"] == pytest.approx(5.0)  # (-10 + 20) / 2 on both seeds
+    assert head["c"]["vs_baseline_ci"] == pytest.approx([5.0, 5.0])
+    assert head["c"]["worst_vs_baseline"] == pytest.approx(20.0)  # both worst under the weak gain

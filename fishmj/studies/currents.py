@@ -22,7 +22,7 @@ import numpy as np
 from fishmj.studies.cells import make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, text_table, write_json
-from fishmj.studies.robustness import DIRECTIONS, QUICK_TIME_LIMITS, current
+from fishmj.studies.robustness import BASELINE, DIRECTIONS, QUICK_TIME_LIMITS, current
 
 TASK = "school/square"
 PLANT = "mujoco"
@@ -31,7 +31,6 @@ CONDITIONS = ("still", *DIRECTIONS)
 CONTROLLERS = ("nmpc+adapt=off", "nmpc", "pddpg+adapt=off", "pddpg", "los")
 SEEDS = 3
 SCORE_KEPT, RMSE_GROWTH = 0.95, 1.25  # the must-show's bounds
-BASELINE = "los"  # the controller every score is also compared with, condition by condition
 
 
 @dataclass

@@ -38,6 +38,7 @@ from fishmj.studies import plots, robustness_report
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
+from fishmj.studies.robustness_report import BASELINE, GAPS
 
 TASKS = ("fish/cruise", "fish/circle", "school/square")
 CONTROLLERS = ("pddpg", "pddpg+adapt=off", "pddpg+paper+adapt=off", "nmpc", "nmpc+adapt=off", "los")
@@ -355,7 +356,9 @@ def sensitivity(labelled: list[dict]) -> dict[str, dict]:
     ``worst`` (with ``worst_ci``), and ``drop`` / ``worst_drop`` (with ``drop_ci`` /
     ``worst_drop_ci``): their fall from the exact twin as a fraction of it, seed by seed.
     A seed's score is its mean over the tasks; conditions over one plant count once (the
-    first label)."""
+    first label). With ``BASELINE`` among the controllers, every other one also gets
+    ``vs_baseline`` and ``worst_vs_baseline`` (with ``_ci``): its mean, and its worst
+    condition's score, less the baseline's, paired by seed."""
     by: dict[str, dict[str, dict[int, list[float]]]] = {}
     same = same_plant(rec["condition"] for rec in labelled)
     for rec in labelled:
@@ -364,7 +367,7 @@ def sensitivity(labelled: list[dict]) -> dict[str, dict]:
         cell = rec["cell"]
         seeds = by.setdefault(cell["controller"], {}).setdefault(same[rec["condition"].label], {})
         seeds.setdefault(cell["seed"], []).append(rec["result"]["score"])
-    out = {}
+    out, paired = {}, {}
     for ctrl, conds in by.items():
         per_seed = {c: {k: float(np.mean(v)) for k, v in s.items()} for c, s in conds.items()}
         rows = {c: mean_ci(list(v.values())) for c, v in per_seed.items()}
@@ -375,6 +378,7 @@ def sensitivity(labelled: list[dict]) -> dict[str, dict]:
         twin = per_seed.get(EXACT, {})
         mean, low = mean_ci(list(overall.values())), rows.get(worst, mean_ci([]))
         drop, worst_drop = _drops(twin, overall), _drops(twin, mujoco.get(worst, {}))
+        paired[ctrl] = overall, mujoco.get(worst, {})
         out[ctrl] = {
             "conditions": rows,
             "exact": rows.get(EXACT, mean_ci([]))["mean"],
@@ -389,6 +393,10 @@ def sensitivity(labelled: list[dict]) -> dict[str, dict]:
             "worst_drop": worst_drop["mean"],
             "worst_drop_ci": [worst_drop["ci_low"], worst_drop["ci_high"]],
         }
+    for ctrl in [c for c in out if c != BASELINE and BASELINE in out]:
+        for key, mine, base in zip(GAPS, paired[ctrl], paired[BASELINE]):
+            gap = mean_ci([v - base[k] for k, v in mine.items() if k in base])
+            out[ctrl] |= {key: gap["mean"], f"{key}_ci": [gap["ci_low"], gap["ci_high"]]}
     return out
 
 
@@ -409,6 +417,11 @@ def headline_table(sens: dict[str, dict]) -> str:
             f"worst {_interval(v['worst'], v['worst_ci'])} "
             f"drop {_interval(v['worst_drop'], v['worst_drop_ci'], 100, '.1f')}% "
             f"({v['worst_condition']})"
+            + "".join(
+                f"  {label} {_interval(v[key], v[f'{key}_ci'], fmt='+.1f')}"
+                for key, label in zip(GAPS, (f"- {BASELINE}", f"worst - {BASELINE}'s worst"))
+                if key in v
+            )
         )
     return "\n".join(lines)
 

@@ -25,6 +25,8 @@ KINDS = {
     "yaw_asym": "asymmetric yaw damping",
 }
 SCORE_MAX = 1000.0
+BASELINE = "los"  # the controller every headline is also compared with, paired by seed
+GAPS = ("vs_baseline", "worst_vs_baseline")  # the headline's mean and worst, less BASELINE's
 HEATMAPS = {
     "heatmap_conditions": "score per condition and controller, one panel per task",
     "heatmap_mass_damping": "score over mass x damping, per task and controller",
@@ -78,6 +80,10 @@ def headline(report: dict) -> list[str]:
         ]
         for ctrl, v in report["sensitivity"].items()
     ]
+    if any(GAPS[0] in v for v in report["sensitivity"].values()):  # BASELINE ran too
+        header += [f"mean − {BASELINE}'s, paired", f"worst − {BASELINE}'s worst, paired"]
+        for row, v in zip(rows, report["sensitivity"].values()):
+            row += [_interval(v[k], v[f"{k}_ci"], fmt="+.1f") if k in v else "–" for k in GAPS]
     return markdown_table(header, rows)
 
 
@@ -191,7 +197,8 @@ def markdown(report: dict) -> str:
         "paid for the waypoints it reached, success absorbing; docs/choices.md, Suite reward); "
         f"a seed's score is its mean over {', '.join(report['tasks'])}; "
         f"{level} t-intervals over {report['seeds']} seed{'s' * (report['seeds'] != 1)}; drops "
-        "from the exact twin are paired by seed.",
+        f"from the exact twin, and the gaps to {BASELINE} (a controller's mean, and its worst "
+        f"condition's score, less {BASELINE}'s), are paired by seed.",
         "",
     ]
     lines += [
