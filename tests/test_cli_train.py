@@ -8,11 +8,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch
 
 from fishmj.cli import build_parser, main
 from fishmj.cli.train import config_from_args
 from fishmj.errors import InputError
 from fishmj.pddpg.config import TrainConfig
+from fishmj.pddpg.env import SuiteBatch
 from fishmj.resources import data_path
 
 POLICIES = data_path("policies")
@@ -70,6 +72,18 @@ def test_follow_episodes_default_to_station_keeping_at_6_m():
     cfg = config_from_args(_args("--task", "school/mission"))
     assert cfg.d_max == 6.0 and not cfg.episode_task.terminate_on_success
     assert cfg.episode_task.steps == 300 and cfg.episode_task.leader_controller == "pddpg"
+    assert cfg.episode_task.suite_kwargs()["leader_controller"] == "pddpg+adapt=off"
+
+
+def test_follow_episodes_behind_a_leader_spec_swim_behind_it(tmp_path):
+    """A leader named by a spec (a policy file) leads the training missions as given."""
+    spec = "pddpg:" + str(POLICIES / "leader_np5.npz") + "+adapt=off+predict=off"
+    cfg = config_from_args(
+        _args("--task", "school/mission", "--task-arg", f"leader_controller={spec}")
+    )
+    leader = SuiteBatch(cfg, [torch.Generator().manual_seed(0)]).envs[0].task.leader_controller
+    assert cfg.episode_task.suite_kwargs()["leader_controller"] == spec
+    assert leader.policy_path == POLICIES / "leader_np5.npz" and not leader.predict_at_test
 
 
 @pytest.mark.parametrize("argv", [["--hidden", "16"], ["--seed", "x"], ["--np", "1,y"]])
@@ -87,7 +101,10 @@ def test_malformed_values_are_argparse_errors(argv):
         (["--task", "school/follow"], "school/mission"),
         (["--task-arg", "spawn_low=2"], "spawn_low"),
         (["--task-arg", "time_limit=-1"], "time_limit"),
-        (["--task", "school/mission", "--task-arg", "leader_controller=nmpc"], "leader_controller"),
+        (
+            ["--task", "school/mission", "--task-arg", "leader_controller=bogus"],
+            "leader_controller",
+        ),
     ],
 )
 def test_bad_task_arguments_exit_2_naming_them(argv, named, tmp_path, capsys):

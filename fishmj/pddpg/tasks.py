@@ -153,29 +153,31 @@ class MissionEpisodes(Episodes):
     ``leader_thrust_scale``; no end at success by default (station keeping)."""
 
     terminate_on_success: bool = False
-    leader_controller: str = "pddpg"  # the leader's controller: pddpg or los
+    leader_controller: str = "pddpg"  # the leader's controller: pddpg, los or a spec
     leader_thrust_scale: tuple[float, float] = (0.8, 1.0)  # range of the leader's thrust factor
 
     def __post_init__(self) -> None:
         super().__post_init__()
         scale = thrust_scale_range(self.leader_thrust_scale)
         object.__setattr__(self, "leader_thrust_scale", scale)
-        if self.leader_controller not in ("pddpg", "los"):
-            raise InputError(
-                f"task_kwargs leader_controller={self.leader_controller!r}: expected pddpg or los"
-            )
+        if self.leader_controller not in VIRTUAL_LEADERS:
+            from fishmj.controllers.spec import parse_spec
+
+            parse_spec(self.leader_controller, "task_kwargs leader_controller")
 
     def suite_kwargs(self) -> dict:
         return super().suite_kwargs() | {
-            "leader_controller": VIRTUAL_LEADERS[self.leader_controller],
+            "leader_controller": VIRTUAL_LEADERS.get(
+                self.leader_controller, self.leader_controller
+            ),
             "leader_thrust_scale": self.leader_thrust_scale,
             "success_distance": self.success_distance,
         }
 
 
-# The virtual leader's controller spec: it swims in the analytic model's still water, where an
-# online estimate has nothing to find, so PDDPG flies the paper's fixed model (as it did when
-# the shipped follower was trained).
+# The virtual leader's controller spec by name (any other spec is taken as given): it swims in
+# the analytic model's still water, where an online estimate has nothing to find, so PDDPG flies
+# the paper's fixed model (as it did when the shipped follower was trained).
 VIRTUAL_LEADERS = {"pddpg": "pddpg+adapt=off", "los": "los"}
 
 TASKS: dict[str, type[Episodes]] = {
