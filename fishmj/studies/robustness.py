@@ -393,7 +393,7 @@ def sensitivity(labelled: list[dict]) -> dict[str, dict]:
             "worst_drop": worst_drop["mean"],
             "worst_drop_ci": [worst_drop["ci_low"], worst_drop["ci_high"]],
         }
-    for ctrl in [c for c in out if c != BASELINE and BASELINE in out]:
+    for ctrl in [c for c in out if c != BASELINE] if BASELINE in out else []:
         for key, mine, base in zip(GAPS, paired[ctrl], paired[BASELINE]):
             gap = mean_ci([v - base[k] for k, v in mine.items() if k in base])
             out[ctrl] |= {key: gap["mean"], f"{key}_ci": [gap["ci_low"], gap["ci_high"]]}
