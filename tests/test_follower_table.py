@@ -34,6 +34,30 @@ def test_one_cell_two_followers():
     assert out["wins"] == [cell | {"win": lowest and close, "lowest_rmse": lowest, "close": close}]
     assert out["cells_won"] == int(lowest and close) and out["cells_total"] == 1
     assert (out["cells_lowest_rmse"], out["cells_close"]) == (int(lowest), int(close))
+    gap = out["rmse_gap_deg"]["pddpg"]  # one cell: the difference, no interval
+    assert gap["mean"] == pytest.approx(los["phi_rmse_deg"] - pddpg["phi_rmse_deg"])
+    assert np.isnan(gap["ci_low"]) and set(out["cells_close_by_follower"]) == {"los", "pddpg"}
+    nearest = min(los["mean_distance_m"], pddpg["mean_distance_m"])
+    assert out["cells_any_close"] == int(nearest <= 0.6)
+
+
+def test_comparison_pairs_the_first_follower_with_each_other_by_cell():
+    """The RMSE gap is the mean over cells of first less other, with a t-interval; a cell
+    counts as reachable when any follower keeps within the distance."""
+    from fishmj.studies.follower_table import comparison
+
+    def cell(f: str, rmse: float, d: float) -> dict:
+        return {"follower": f, "phi_rmse_deg": rmse, "mean_distance_m": d}
+
+    groups = [
+        [cell("a", 10.0, 0.7), cell("b", 12.0, 0.5)],
+        [cell("a", 20.0, 0.7), cell("b", 24.0, 0.8)],
+        [cell("a", 30.0, 0.4), cell("b", 30.0, 0.9)],
+    ]
+    out = comparison(groups, 0.6)
+    gap = out["rmse_gap_deg"]["b"]
+    assert gap["mean"] == pytest.approx(-2.0) and gap["ci_low"] < -2.0 < gap["ci_high"]
+    assert out["cells_close_by_follower"] == {"a": 1, "b": 1} and out["cells_any_close"] == 2
 
 
 def test_command_prints_a_table_and_json(capsys):

@@ -8,13 +8,14 @@ import logging
 import numpy as np
 import pytest
 
-from fishmj.controllers import controller_from_spec, make_controller
+from fishmj.controllers import controller_from_spec, make_controller, parse_spec
 from fishmj.controllers.base import action_bounds
 from fishmj.controllers.multi import ControllerGroup
 from fishmj.controllers.nmpc import (
     FOLLOWER_STANDOFF,
     NMPCController,
     Q,
+    crabbed,
     heading_reference,
     standoff_target,
 )
@@ -74,6 +75,28 @@ def test_a_follower_keeps_its_standoff_short_of_the_target():
     for bad in (-0.1, float("nan")):
         with pytest.raises(InputError, match="standoff"):
             NMPCController(standoff=bad)
+
+
+def test_the_crab_turns_the_standoff_so_the_fish_points_at_its_target_through_the_water(
+    monkeypatch,
+):
+    """In a persistent cross-current the standoff point turns about the target by the angle
+    from the target's ground velocity to its velocity through the water (so a fish there that
+    points at the target swims the course it needs); below the persistence gate (the model's
+    still-water mismatch, a collision's push), for a still target, or with the crab off (and
+    with ``adapt=off``, which has no estimate), it stays on the line of sight."""
+    target, behind = np.array([2.0, 2.0]), np.array([1.8, 2.0])  # the fish 0.2 m behind
+    velocity, current = np.array([0.2, 0.0]), np.array([0.0, 0.2])  # 45 deg of crab
+    turned = crabbed(target, behind, velocity, current, drift=0.2)
+    np.testing.assert_allclose(np.hypot(*(turned - target)), 0.2)
+    bearing = np.degrees(np.arctan2(*(target - turned)[::-1]))
+    np.testing.assert_allclose(bearing, -45.0)  # heading into the current, at the target
+    for drift, v in ((0.05, velocity), (0.2, np.zeros(2))):
+        np.testing.assert_allclose(crabbed(target, behind, v, current, drift), behind)
+    monkeypatch.setenv("FISHMJ_COMPILE", "0")  # adapt=off is another OCP: no C build
+    assert NMPCController().crab and not NMPCController(crab=False).crab
+    assert not NMPCController(adapt="off").crab and not NMPCController(standoff=0).crab
+    assert parse_spec("nmpc+crab=off").build().crab is False
 
 
 def test_heading_option_sets_qs_heading_weight(monkeypatch):

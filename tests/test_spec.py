@@ -77,7 +77,7 @@ def test_canonical_text_round_trips(text, canonical):
             "pddpg+speed=1",
             "pddpg has no option 'speed' (its options: np, predict, paper, lead, adapt)",
         ),
-        ("nmpc+lead=0", "nmpc has no option 'lead' (its options: adapt, standoff, heading)"),
+        ("nmpc+lead=0", "nmpc has no option 'lead' (its options: adapt, standoff, heading, crab)"),
         ("nmpc+standoff=-0.1", "+standoff expects a finite number >= 0"),
         ("los+adapt", "los has no option 'adapt' (it takes none)"),
         ("los+predict", "los has no option 'predict'"),

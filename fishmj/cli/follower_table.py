@@ -100,6 +100,16 @@ def run(args) -> int:
         f"{followers[0]}: lowest phi_sg RMSE in {out['cells_lowest_rmse']}/{n} cells, "
         f"mean distance <= {out['max_distance_m']} m in {out['cells_close']}/{n}"
     )
+    for other, gap in out["rmse_gap_deg"].items():
+        print(
+            f"{followers[0]} - {other} phi_sg RMSE, paired by cell: {gap['mean']:+.1f} deg "
+            f"[{gap['ci_low']:+.1f}, {gap['ci_high']:+.1f}] (95% t-interval over {n} cells)"
+        )
+    close = ", ".join(f"{f} {k}" for f, k in out["cells_close_by_follower"].items())
+    print(
+        f"mean distance <= {out['max_distance_m']} m: {close}; "
+        f"any of them {out['cells_any_close']}/{n}"
+    )
     if args.json:
         print_json(out)
     return 0

@@ -28,6 +28,13 @@ of on it, where the bearing (the paper's phi_sg) swings with every centimetre. W
 and phi_sg reads the crab angle. ``nmpc+standoff=0`` is the paper's objective (``fishmj
 reproduce`` runs it); docs/choices.md and docs/experiments.md have what it measured.
 
+Crab (``crab``, on with ``adapt``; ours, issue 30): in a persistent current the standoff point
+turns about the target by the crab angle, the angle from the target's ground velocity to its
+velocity through the water (:func:`crabbed`). A fish there pointing at the target then swims
+the water-relative course that keeps pace, so holding station no longer costs a bearing error.
+The turn is gated by the estimate's speed averaged over ``CRAB_PERSIST`` periods, above what
+the model's still-water mismatch and collisions read, so still water keeps the line of sight.
+
 At a fixed target the fish, which cannot swim backwards or sideways, spirals in and ends
 turning on the spot a few millimetres from it after ~30 s (no smooth feedback stabilises such a
 vehicle to a point); the fix-point test bounds that distance.
@@ -70,6 +77,10 @@ Q = tuple(_PAPER["Q"])
 R = tuple(_PAPER["R"] * 2)  # printed diag{0.005}: the same weight on both inputs
 K = tuple(_PAPER["K"] * 3)  # printed diag{0.5}: on the three error components
 FOLLOWER_STANDOFF = 0.2  # m: a follower's default standoff (module docstring)
+CRAB_CAP = np.radians(60.0)  # the largest crab angle ``crab`` turns the standoff by
+CRAB_SPEED = 0.1  # m/s: target speed from which the crab angle applies in full
+CRAB_CURRENT = (0.1, 0.15)  # m/s: the persistent estimated current over which it fades in
+CRAB_PERSIST = 30  # control periods: time constant of the estimate's speed that gates the crab
 
 
 def standoff_target(state: np.ndarray, target: np.ndarray, standoff: float) -> np.ndarray:
@@ -79,6 +90,32 @@ def standoff_target(state: np.ndarray, target: np.ndarray, standoff: float) -> n
     offset = np.asarray(target, float) - state[:2]
     d = float(np.hypot(*offset))
     return target - offset * min(standoff / d, 1.0) if d > 0 else np.array(target, float)
+
+
+def crabbed(
+    target: np.ndarray,
+    reference: np.ndarray,
+    velocity: np.ndarray,
+    current: np.ndarray,
+    drift: float,
+) -> np.ndarray:
+    """``reference`` turned about ``target`` by the crab angle a current asks for: the angle from
+    the target's ground velocity to its velocity through the water, capped at CRAB_CAP, faded
+    in over CRAB_SPEED of target speed and over CRAB_CURRENT of ``drift``, the estimate's
+    persistent speed (below it the estimate reads the model's still-water mismatch or a
+    collision's brief push), so that a fish on the reference that points at the target swims
+    with the water-relative course it needs to keep pace."""
+    speed = float(np.hypot(*velocity))
+    lo, hi = CRAB_CURRENT
+    fade = min(speed / CRAB_SPEED, 1.0) * float(np.clip((drift - lo) / (hi - lo), 0.0, 1.0))
+    if fade == 0.0:
+        return reference
+    through = np.asarray(velocity, float) - np.asarray(current, float)
+    delta = wrap_angle(np.arctan2(through[1], through[0]) - np.arctan2(velocity[1], velocity[0]))
+    delta = float(np.clip(delta, -CRAB_CAP, CRAB_CAP)) * fade
+    c, s = np.cos(delta), np.sin(delta)
+    off = np.asarray(reference, float) - target
+    return target + np.array([c * off[0] - s * off[1], s * off[0] + c * off[1]])
 
 
 def heading_reference(state: np.ndarray, target: np.ndarray) -> float:
@@ -125,12 +162,14 @@ class NMPCController(Controller):
         jump_distance: float = 0.5,
         adapt: bool | str = "current",
         standoff: float = FOLLOWER_STANDOFF,
+        crab: bool = True,
     ):
         super().__init__(role, params, dt)
         if not (np.isfinite(standoff) and standoff >= 0):
             raise InputError(f"standoff={standoff}: expected metres >= 0")
         self.standoff = float(standoff) if role == "follower" else 0.0  # a leader reaches waypoints
         self.estimator = make_estimator(adapt, params, self.dt)
+        self.crab = bool(crab) and self.estimator is not None and self.standoff > 0
         self.config = OCPConfig(
             params,
             self.dt,
@@ -162,6 +201,7 @@ class NMPCController(Controller):
         self._lam_g = np.zeros(STATE_DIM * (self.config.horizon + 1))
         self._stale = 0  # steps since the last successful solve
         self._prev_target: np.ndarray | None = None
+        self._drift = 0.0  # the estimated current's persistent speed (``crab``)
 
     def predicted(self) -> tuple[np.ndarray, np.ndarray]:
         """The warm start for the next step: predicted states (T+1, 6) and actions (T, 2)."""
@@ -179,11 +219,17 @@ class NMPCController(Controller):
 
     def _act(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         w0 = self._initial_guess(state)
+        velocity = self._target_velocity(target)
+        reference = standoff_target(state, target, self.standoff)
+        if self.crab:
+            c = self.estimator.current
+            self._drift += (float(np.hypot(*c)) - self._drift) / CRAB_PERSIST
+            reference = crabbed(target, reference, velocity, c, self._drift)
         p = np.concatenate(
             [
                 state,
-                standoff_target(state, target, self.standoff),
-                self._target_velocity(target),
+                reference,
+                velocity if self.target_motion == "constant-velocity" else np.zeros(2),
                 [heading_reference(state, target)],
             ]
             + self._adapted()
@@ -250,9 +296,9 @@ class NMPCController(Controller):
         return sol, "ok", iters
 
     def _target_velocity(self, target: np.ndarray) -> np.ndarray:
-        """Finite-difference velocity of the target (zero when static, first or jumped)."""
+        """Finite-difference velocity of the target (zero when first or jumped)."""
         prev, self._prev_target = self._prev_target, target.copy()
-        if self.target_motion == "static" or prev is None:
+        if prev is None:
             return np.zeros(2)
         step = target - prev
         return np.zeros(2) if np.hypot(*step) > self.jump_distance else step / self.dt

@@ -135,6 +135,12 @@ OPTIONS: dict[str, dict[str, Option]] = {
         "heading": Option(
             float, "Q", "Q's weight on the heading error (paper: 0.2)", heading_weight
         ),
+        "crab": Option(
+            bool,
+            "crab",
+            "a follower's standoff turned by the crab angle of the estimated current (on by "
+            "default with +adapt)",
+        ),
     },
 }
 

@@ -32,6 +32,7 @@ from fishmj import metrics, suite
 from fishmj.controllers import Controller, controller_from_spec
 from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.studies.stats import mean_ci
 from fishmj.suite.school import SQUARE_WINDOW_S
 
 LAYOUTS = ("square", "triangle", "zigzag")
@@ -197,29 +198,28 @@ def follower_table(
                             f"  ({time.perf_counter() - t0:.0f} s)",
                             file=sys.stderr,
                         )
+    groups = [
+        [c for c in cells if (c["layout"], c["plant"], c["eq1_form"]) == (layout, plant, form)]
+        for layout, _ in rows
+        for plant in plants
+        for form in forms
+    ]
     wins = []
-    for layout, _ in rows:
-        for plant in plants:
-            for form in forms:
-                group = [
-                    c
-                    for c in cells
-                    if (c["layout"], c["plant"], c["eq1_form"]) == (layout, plant, form)
-                ]
-                first = group[0]
-                best = min(c["phi_rmse_deg"] for c in group[1:]) if len(group) > 1 else np.inf
-                lowest = bool(first["phi_rmse_deg"] < best)
-                close = bool(first["mean_distance_m"] <= max_distance)
-                wins.append(
-                    {
-                        "layout": layout,
-                        "plant": plant,
-                        "eq1_form": form,
-                        "win": lowest and close,
-                        "lowest_rmse": lowest,
-                        "close": close,
-                    }
-                )
+    for group in groups:
+        first = group[0]
+        best = min(c["phi_rmse_deg"] for c in group[1:]) if len(group) > 1 else np.inf
+        lowest = bool(first["phi_rmse_deg"] < best)
+        close = bool(first["mean_distance_m"] <= max_distance)
+        wins.append(
+            {
+                "layout": first["layout"],
+                "plant": first["plant"],
+                "eq1_form": first["eq1_form"],
+                "win": lowest and close,
+                "lowest_rmse": lowest,
+                "close": close,
+            }
+        )
     return {
         "leader": leader,
         "seeds": seeds,
@@ -234,6 +234,29 @@ def follower_table(
         "cells_lowest_rmse": sum(w["lowest_rmse"] for w in wins),
         "cells_close": sum(w["close"] for w in wins),
         "cells_total": len(wins),
+        **comparison(groups, max_distance),
+    }
+
+
+def comparison(groups: list[list[dict]], max_distance: float) -> dict:
+    """Beside the counts: the first follower's phi_sg RMSE less each other's, paired by cell,
+    with a 95% t-interval over the cells (``rmse_gap_deg``), how many cells each follower keeps
+    within ``max_distance`` (``cells_close_by_follower``), and in how many any of them does
+    (``cells_any_close``: how far the task lets a follower come, as far as these show)."""
+    names = [c["follower"] for c in groups[0]] if groups else []
+    return {
+        "rmse_gap_deg": {
+            other: mean_ci([g[0]["phi_rmse_deg"] - g[i]["phi_rmse_deg"] for g in groups])
+            for i, other in enumerate(names)
+            if i
+        },
+        "cells_close_by_follower": {
+            f: sum(g[i]["mean_distance_m"] <= max_distance for g in groups)
+            for i, f in enumerate(names)
+        },
+        "cells_any_close": sum(
+            min(c["mean_distance_m"] for c in g) <= max_distance for g in groups
+        ),
     }
 
 

@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from fishmj.controllers import parse_spec
 from fishmj.files import atomic_write_text
@@ -39,6 +38,7 @@ from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
 from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
 from fishmj.studies.robustness_report import BASELINE, GAPS
+from fishmj.studies.stats import mean_ci
 
 TASKS = ("fish/cruise", "fish/circle", "school/square")
 CONTROLLERS = ("pddpg", "pddpg+adapt=off", "pddpg+paper+adapt=off", "nmpc", "nmpc+adapt=off", "los")
@@ -331,17 +331,6 @@ def same_plant(conds: Iterable[Condition]) -> dict[str, str]:
     the headline counts it)."""
     first: dict[str, str] = {}
     return {c.label: first.setdefault(_identity(c.plant, c.knobs), c.label) for c in conds}
-
-
-def mean_ci(values: list[float], level: float = LEVEL) -> dict[str, float]:
-    """Mean of ``values`` with its two-sided t-interval (NaN bounds for fewer than two)."""
-    x = np.asarray(values, dtype=float)
-    if len(x) < 2:
-        mean = float(x[0]) if len(x) else float("nan")
-        return {"mean": mean, "ci_low": float("nan"), "ci_high": float("nan")}
-    mean = float(np.mean(x))
-    half = float(stats.t.ppf(0.5 + level / 2, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
-    return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half}
 
 
 def _drops(twin: dict[int, float], scores: dict[int, float]) -> dict[str, float]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.stats import trim_mean
+from scipy.stats import t, trim_mean
 
 Stat = Callable[[np.ndarray], np.ndarray]
 
@@ -82,3 +82,14 @@ def profile_band(
     boot = performance_profile(stratified_resample(scores, reps, rng), taus)  # (reps, taus)
     lo, hi = np.percentile(boot, [50 * (1 - level), 50 * (1 + level)], axis=0)
     return performance_profile(scores, taus), lo, hi
+
+
+def mean_ci(values, level: float = 0.95) -> dict[str, float]:
+    """Mean of ``values`` with its two-sided t-interval (NaN bounds for fewer than two)."""
+    x = np.asarray(values, dtype=float)
+    if len(x) < 2:
+        mean = float(x[0]) if len(x) else float("nan")
+        return {"mean": mean, "ci_low": float("nan"), "ci_high": float("nan")}
+    mean = float(np.mean(x))
+    half = float(t.ppf(0.5 + level / 2, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
+    return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half}
