@@ -72,6 +72,13 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
     assert all(0 <= c["score"] <= 1000 for c in out["cells"])
     assert [(r["n_p"], r["predict_at_test"]) for r in out["n_p"]] == [(3, False), (3, True)]
     assert len(out["findings"]) == 3
+    # what the scores are made of: per controller, the mean over its MuJoCo cells (3 here)
+    los = [c for c in out["cells"] if c["controller"] == "los" and c["plant"] == "mujoco"]
+    part = next(c for c in out["components"] if c["controller"] == "los")
+    assert part["n"] == len(los) == 3 and part["mean_distance_m"] is None  # no followers
+    assert part["score"] == pytest.approx(np.mean([c["score"] for c in los]))
+    assert part["steps"] == pytest.approx(np.mean([c["metrics"]["steps"] for c in los]))
+    assert "## What the scores are made of" in (tmp_path / "report.md").read_text()
     for f in out["files"].values():
         assert (tmp_path / f.split("/")[-1]).stat().st_size > 1000
     assert main(args) == 0  # a rerun: the finished cells come from cells.jsonl

@@ -242,6 +242,7 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
         ],
         "cells": [flat_row(r) for r in unique],
     }
+    report["components"] = components(s, [r for r in unique if r["cell"]["plant"] != EXACT])
     report["sensitivity"] = sensitivity(labelled)
     report["n_p"] = n_p_effect(report["sensitivity"])
     report["findings"] = findings(report)
@@ -257,6 +258,41 @@ def run(s: Setup, out: Path, jobs: int, backend: str) -> dict:
     atomic_write_text(out / "report.md", robustness_report.markdown(report))
     write_json(out / "robustness.json", report)
     return report
+
+
+def components(s: Setup, records: list[dict]) -> list[dict]:
+    """What each task's score is made of, per controller over ``records`` (each MuJoCo cell
+    once): the score, the episode's steps (a success ends it early), the success rate, and in
+    a school the followers' mean distance to their points and phi_sg RMSE over the window."""
+
+    def mean(values: list) -> float | None:
+        x = np.array([np.nan if v is None else v for v in values], dtype=float)
+        return float(np.nanmean(x)) if np.isfinite(x).any() else None
+
+    out = []
+    for task in s.tasks:
+        for ctrl in s.controllers:
+            res = [
+                r["result"]
+                for r in records
+                if r["result"] and (r["cell"]["task"], r["cell"]["controller"]) == (task, ctrl)
+            ]
+            if not res:
+                continue
+            followers = [f for r in res for f in r.get("followers", [])]
+            out.append(
+                {
+                    "task": task,
+                    "controller": ctrl,
+                    "score": mean([r["score"] for r in res]),
+                    "steps": mean([r["steps"] for r in res]),
+                    "success_rate": mean([float(r["success"]) for r in res]),
+                    "mean_distance_m": mean([f["mean_distance_m"] for f in followers]),
+                    "phi_rmse_deg": mean([f["phi_rmse_deg"] for f in followers]),
+                    "n": len(res),
+                }
+            )
+    return out
 
 
 def _matrix(s: Setup, task: str, conds: list[Condition], means: dict) -> np.ndarray:

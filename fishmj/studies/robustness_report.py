@@ -87,6 +87,25 @@ def headline(report: dict) -> list[str]:
     return markdown_table(header, rows)
 
 
+def components(report: dict) -> list[str]:
+    """The table of what the scores are made of (:func:`fishmj.studies.robustness.components`)."""
+    header = ["task", "controller", "score", "steps", "success", "followers' distance (m)"]
+    header += ["followers' phi_sg RMSE (°)"]
+    rows = [
+        [
+            c["task"],
+            c["controller"],
+            _num(c["score"]),
+            _num(c["steps"]),
+            _num(c["success_rate"], ".0%"),
+            _num(c["mean_distance_m"], ".2f"),
+            _num(c["phi_rmse_deg"], ".1f"),
+        ]
+        for c in report.get("components", [])
+    ]
+    return markdown_table(header, rows)
+
+
 def sweep(report: dict, axis: str) -> tuple[list[dict], dict[str, list[dict | None]]]:
     """The conditions of ``axis`` and, per controller that ran, each one's mean and interval
     (None where no cell of it finished)."""
@@ -212,6 +231,19 @@ def markdown(report: dict) -> str:
         "holds up best keeps the highest score on the sweep's lowest condition.",
         "",
     ]
+    if report.get("components"):
+        lines += [
+            "## What the scores are made of",
+            "",
+            "Over every MuJoCo cell (all conditions, tasks' own windows): the mean score, "
+            "the episode's steps (a success ends it early, and so does a fish leaving the "
+            "pool), the success rate, and in a school the followers' mean distance to their "
+            "eq (1) points and their phi_sg RMSE (the school's reward pays closeness, times "
+            "(3 + cos phi_sg)/4; its leader's route progress too).",
+            "",
+            *components(report),
+            "",
+        ]
     for axis in (a for a in report["axes"] if a in KINDS):
         lines += section(report, axis)
     errors = [f"- {ctrl}: {why}" for ctrl, why in report["errors"].items()]
