@@ -38,8 +38,7 @@ from fishmj.errors import InputError
 from fishmj.params import TABLE1, FishParams
 from fishmj.sysid import period_error
 
-MODES = ("off", "current", "full", "scales")  # +adapt's values: nothing, the current, it and
-# the mass scale, those and the damping scale
+MODES = ("off", "current", "full")  # +adapt's values: nothing, the current, it and the mass scale
 WINDOW = 25  # control periods (2.5 s): the effective length of the weighted fit
 PRIOR = 1e-2  # information of the still-water prior, against ~0.06 per period of data
 SCALE_PRIOR = 1e-4  # of the Table 1 prior on log k_m, against ~1e-4 per accelerating period
@@ -63,9 +62,7 @@ def make_estimator(
 ) -> OnlineEstimator | None:
     """The estimator ``adapt`` asks for (None: ``off``)."""
     mode = adapt_mode(adapt)
-    if mode == "off":
-        return None
-    return OnlineEstimator(params, dt, mass=mode in ("full", "scales"), damping=mode == "scales")
+    return None if mode == "off" else OnlineEstimator(params, dt, mass=mode == "full")
 
 
 class OnlineEstimator:
@@ -82,15 +79,14 @@ class OnlineEstimator:
         dt: float = CONTROL_PERIOD,
         window: float = WINDOW,
         mass: bool = False,
-        damping: bool = False,
     ):
         if not window >= 1:
             raise InputError(f"adapt window={window}: expected >= 1 control period")
         self.base, self.dt = params, float(dt)
         self.forget = 1.0 - 1.0 / float(window)
-        self.n = 2 + bool(mass) + bool(mass and damping)
+        self.n = 3 if mass else 2
         self.fitted = SCALE_RESIDUAL if mass else RESIDUAL
-        self.prior = np.diag([PRIOR, PRIOR, SCALE_PRIOR, SCALE_PRIOR][: self.n])
+        self.prior = np.diag([PRIOR, PRIOR, SCALE_PRIOR][: self.n])
         self.reset()
 
     def reset(self) -> None:
@@ -115,16 +111,8 @@ class OnlineEstimator:
         """The model's parameters at the estimate: Table 1 (or the base) scaled."""
         return self._params(self.theta)
 
-    @property
-    def damping_scale(self) -> float:
-        """The estimated k_d (1 where it is not estimated)."""
-        return float(np.exp(self.theta[3])) if self.n > 3 else 1.0
-
     def _params(self, theta: np.ndarray) -> FishParams:
-        if self.n == 2:
-            return self.base
-        damping = float(np.exp(theta[3])) if self.n > 3 else 1.0
-        return self.base.scaled(mass=float(np.exp(theta[2])), damping=damping)
+        return self.base if self.n == 2 else self.base.scaled(mass=float(np.exp(theta[2])))
 
     def _solve(self) -> None:
         """The estimate of the present information and vector."""

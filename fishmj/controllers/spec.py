@@ -103,7 +103,7 @@ _ADAPT = Option(
     "adapt",
     "the model steps in the water current estimated online (the default); full: and scales "
     "its inertias by an online estimate; off: the paper's fixed model",
-    choices=("current", "full", "scales", "off"),
+    choices=("current", "full", "off"),
 )
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
