@@ -34,8 +34,8 @@ SPECS = (
     "nmpc",
     "nmpc+adapt=full",
     "pddpg+adapt=off",
+    "pddpg+adapt=current",
     "pddpg",
-    "pddpg+adapt=full",
 )
 
 
@@ -92,11 +92,11 @@ def main(argv: list[str] | None = None) -> None:
             f"estimator update ({mode}): median {e['median_us']:.0f} us, p95 {e['p95_us']:.0f} us"
         )
     print(f"closed loop in a {CURRENT[0]:g} m/s current, ms per control period (wall; cpu median)")
-    print(f"{'controller':<18}{'median':>9}{'p95':>9}{'cpu med':>9}{'|c - c^| m/s':>14}")
+    print(f"{'controller':<20}{'median':>9}{'p95':>9}{'cpu med':>9}{'|c - c^| m/s':>14}")
     for r in rows:
         err = r["estimate_error_m_s"]
         print(
-            f"{r['controller']:<18}{r['median_ms']:>9.3f}{r['p95_ms']:>9.3f}"
+            f"{r['controller']:<20}{r['median_ms']:>9.3f}{r['p95_ms']:>9.3f}"
             f"{r['cpu_median_ms']:>9.3f}{'-' if err is None else f'{err:.4f}':>14}"
         )
     print(

@@ -175,27 +175,31 @@ def test_upstream_target_heads_so_that_the_water_carries_the_fish_onto_its_line(
 
 
 def test_adapt_is_an_option_of_nmpc_and_pddpg_only():
+    """Each controller's bare ``+adapt`` is its default: the current for NMPC, the current and
+    the mass scale for PDDPG (docs/choices.md)."""
     assert controller_from_spec("nmpc+adapt=off").estimator is None
     assert controller_from_spec("pddpg+adapt=off").estimator is None
-    assert (
-        controller_from_spec("nmpc").estimator.n == controller_from_spec("pddpg").estimator.n == 2
-    )
-    for text in ("nmpc+adapt", "pddpg+adapt"):
-        assert controller_from_spec(text).estimator.n == 2
-        assert str(parse_spec(text + "=on")) == str(parse_spec(text + "=current")) == text
-        assert controller_from_spec(text + "=full").estimator.n == 3
-        assert str(parse_spec(text + "=full")) == text + "=full"
+    assert controller_from_spec("nmpc").estimator.n == 2
+    assert controller_from_spec("pddpg").estimator.n == 3
+    for text, mode, n, other, m in (
+        ("nmpc", "current", 2, "full", 3),
+        ("pddpg", "full", 3, "current", 2),
+    ):
+        bare = text + "+adapt"
+        assert controller_from_spec(bare).estimator.n == n
+        assert str(parse_spec(bare + "=on")) == str(parse_spec(f"{bare}={mode}")) == bare
+        assert controller_from_spec(f"{bare}={other}").estimator.n == m
+        assert str(parse_spec(f"{bare}={other}")) == f"{bare}={other}"
     assert str(parse_spec("pddpg+adapt=off")) == "pddpg+adapt=off"
     with pytest.raises(InputError, match="los has no option 'adapt'"):
         parse_spec("los+adapt")
     with pytest.raises(InputError, match=r"\+adapt expects current or full or off"):
         parse_spec("nmpc+adapt=2")
-    pddpg = controller_from_spec("pddpg+adapt")
-    assert pddpg.memory().size == 7 + 13
-    assert controller_from_spec("pddpg+adapt=full").memory().size == 7 + 17
+    assert controller_from_spec("pddpg+adapt=current").memory().size == 7 + 13
+    assert controller_from_spec("pddpg").memory().size == 7 + 17
 
 
-@pytest.mark.parametrize("spec", ["nmpc+adapt", "pddpg+adapt", "pddpg+adapt=full"])
+@pytest.mark.parametrize("spec", ["nmpc+adapt", "pddpg+adapt", "pddpg+adapt=current"])
 def test_adapt_runs_through_the_cli(spec, capsys, monkeypatch):
     argv = ["run", "school/square", "--controller", spec, "--plant", "mujoco"]
     argv += ["--plant-arg", "current=0.2,0", "--task-arg", "time_limit=3", "--json"]

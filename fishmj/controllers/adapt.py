@@ -49,9 +49,9 @@ _DELTA = 1e-3  # m/s (or log k_m): finite-difference step of the Jacobian
 _STATE = 8  # previous state (6) and action (2) in the memory
 
 
-def adapt_mode(adapt: bool | str) -> str:
-    """``adapt`` as one of :data:`MODES` (True: ``current``, False: ``off``)."""
-    mode = {True: "current", False: "off"}.get(adapt, adapt) if isinstance(adapt, bool) else adapt
+def adapt_mode(adapt: bool | str, on: str = "current") -> str:
+    """``adapt`` as one of :data:`MODES` (True: ``on``, the controller's default; False: off)."""
+    mode = {True: on, False: "off"}.get(adapt, adapt) if isinstance(adapt, bool) else adapt
     if mode not in MODES:
         raise InputError(f"adapt={adapt!r}: expected one of {', '.join(MODES)}")
     return mode

@@ -11,14 +11,15 @@ controller's row of :data:`OPTIONS` and sets one constructor argument. Examples:
     pddpg+paper                    the shipped leader, the paper-faithful follower
     nmpc+adapt=off, pddpg+adapt=off  the paper's fixed model (by default the model steps in the
                                    online estimate of the water current, ``+adapt``)
-    nmpc+adapt=full                and its inertias are scaled by an online estimate
+    nmpc+adapt=full                and its inertias are scaled by an online estimate (PDDPG's
+                                   default; ``pddpg+adapt=current`` the current alone)
     nmpc, los, selector
 
 Values: a flag's bare ``+NAME`` is on, ``=on``/``=off`` (true/false, yes/no) say it; numbers are
-finite and >= 0; a choice (``+adapt=current|full|off``) is one of its words, bare or ``=on`` its
-first. A name, option or value the grammar does not know, an option the controller
-lacks or one given twice is an InputError naming the spec (exit 2 in the CLI). A path holding
-``+`` cannot be named here (pass it as ``policy=`` to ``make_controller``).
+finite and >= 0; a choice (``nmpc+adapt=current|full|off``) is one of its words, bare or ``=on``
+its first (the controller's default). A name, option or value the grammar does not know, an
+option the controller lacks or one given twice is an InputError naming the spec (exit 2 in the
+CLI). A path holding ``+`` cannot be named here (pass it as ``policy=`` to ``make_controller``).
 
 A new option is one :class:`Option` in the controllers' rows, setting a constructor argument
 (``+adapt`` of ``nmpc`` and ``pddpg``: ``adapt``, :mod:`fishmj.controllers.adapt`).
@@ -105,6 +106,13 @@ _ADAPT = Option(
     "its inertias by an online estimate; off: the paper's fixed model",
     choices=("current", "full", "off"),
 )
+_PDDPG_ADAPT = Option(
+    str,
+    "adapt",
+    "the model steps in the water current estimated online and scales its inertias by an "
+    "online estimate (the default); current: the current only; off: the paper's fixed model",
+    choices=("full", "current", "off"),
+)
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
     "pddpg": {
@@ -122,7 +130,7 @@ OPTIONS: dict[str, dict[str, Option]] = {
             paper_policy,
         ),
         "lead": Option(float, "distance_lead", "the distance lead in control periods"),
-        "adapt": _ADAPT,
+        "adapt": _PDDPG_ADAPT,
     },
     "nmpc": {
         "adapt": _ADAPT,

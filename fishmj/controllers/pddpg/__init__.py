@@ -23,18 +23,18 @@ fix-point target from 123 to 111 steps (both 100/100 successes) and, on the circ
 instead of 189 points in 100 s at a steady distance of 0.300 instead of 0.317 m: without it the
 fish overshoots the point 0.3 m ahead and loops back (``policies/README.md``).
 
-``adapt`` (``"current"``, the default; ``pddpg+adapt=off`` is the paper's fixed model, chosen
-because it measured better under mismatch and the same in still water, docs/choices.md): the
-test-time prediction steps the analytic model in
-the water current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion
-(still water until the estimate moves off zero; each fish its own estimate; ``adapt="full"``:
-with the estimated mass scale too), and the actor sees its target relative to that water: a
-policy that sees the target's velocity gets it minus the current (a follower then points at
-its eq (1) point and swims the water speed it needs), eq (9)'s pair (the leader) is steered
-upstream of its waypoint by the drift over the time to reach it
-(:func:`~fishmj.controllers.pddpg.observation.upstream_target`). Without it the school drifts
-on the straight legs of ``school/square`` in a 0.2 m/s current and a follower leaves the pool
-in two of four directions; with it each keeps >= 0.95 of its still-water score
+``adapt`` (``"full"``, the default; ``pddpg+adapt=current`` the current alone,
+``pddpg+adapt=off`` the paper's fixed model; chosen because it measured better under mismatch
+and the same in still water, docs/choices.md): the test-time prediction steps the analytic
+model, its inertias scaled by the estimated mass scale, in the water current that
+:mod:`fishmj.controllers.adapt` estimates from the fish's own motion (still water and Table 1
+until the estimate moves off them; each fish its own estimate), and the actor sees its target
+relative to that water: a policy that sees the target's velocity gets it minus the current (a
+follower then points at its eq (1) point and swims the water speed it needs), eq (9)'s pair (the
+leader) is steered upstream of its waypoint by the drift over the time to reach it
+(:func:`~fishmj.controllers.pddpg.observation.upstream_target`). Without it the school drifts on
+the straight legs of ``school/square`` in a 0.2 m/s current and a follower leaves the pool in
+two of four directions; with it each keeps >= 0.95 of its still-water score
 (docs/experiments.md, "Online estimation under +adapt").
 
 ``distance_lead`` (control periods; default N_p for a policy that sees the target's velocity,
@@ -117,11 +117,11 @@ class PDDPGController(Controller):
         d_max: float | None = None,
         predict_target: str = "hold",
         distance_lead: float | None = None,
-        adapt: bool | str = "current",
+        adapt: bool | str = "full",
         **kw,
     ):
         super().__init__(role=role, **kw)
-        self.adapt = adapt_mode(adapt)
+        self.adapt = adapt_mode(adapt, on="full")
         self.estimator = make_estimator(self.adapt, self.params, self.dt)
         if predict_target not in PREDICT_TARGETS:
             raise InputError(
