@@ -34,8 +34,8 @@ follower then points at its eq (1) point and swims the water speed it needs), eq
 leader) is steered upstream of its waypoint by the drift over the time to reach it
 (:func:`~fishmj.controllers.pddpg.observation.upstream_target`). Without it the school drifts on
 the straight legs of ``school/square`` in a 0.2 m/s current and a follower leaves the pool in
-two of four directions; with it each keeps >= 0.95 of its still-water score
-(docs/experiments.md, "Online estimation under +adapt").
+two of four directions; with it the school holds together and scores close to LOS under the
+same current (``fishmj currents``; docs/experiments.md, "Online estimation under +adapt").
 
 ``distance_lead`` (control periods; default N_p for a policy that sees the target's velocity,
 i.e. one trained on moving targets, 0 for eq (9)'s ``paper`` pair): once the fish is more than
