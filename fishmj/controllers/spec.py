@@ -99,20 +99,22 @@ def heading_weight(weight: float, role: Role, policy_dir: Path | None) -> tuple[
     return (Q[0], Q[1], weight)
 
 
-_ADAPT = Option(
-    str,
-    "adapt",
-    "the model steps in the water current estimated online (the default); full: and scales "
-    "its inertias by an online estimate; off: the paper's fixed model",
-    choices=("current", "full", "off"),
-)
-_PDDPG_ADAPT = Option(
-    str,
-    "adapt",
-    "the model steps in the water current estimated online and scales its inertias by an "
-    "online estimate (the default); current: the current only; off: the paper's fixed model",
-    choices=("full", "current", "off"),
-)
+ADAPT_WORDS = {
+    "current": "the model steps in the water current estimated online",
+    "full": "the current and its inertias scaled by an online estimate",
+    "off": "the paper's fixed model",
+}
+
+
+def adapt_option(default: str) -> Option:
+    """``+adapt`` of a controller whose default (and bare ``+adapt``) is ``default``."""
+    order = (default, *(w for w in ADAPT_WORDS if w not in (default, "off")), "off")
+    words = [f"{ADAPT_WORDS[default]} (the default)"] + [
+        f"{w}: {ADAPT_WORDS[w]}" for w in order[1:]
+    ]
+    return Option(str, "adapt", "; ".join(words), choices=order)
+
+
 POLICY_FILES = ("pddpg",)  # controllers taking ``:POLICY_FILE`` (their ``policy`` argument)
 OPTIONS: dict[str, dict[str, Option]] = {
     "pddpg": {
@@ -130,10 +132,10 @@ OPTIONS: dict[str, dict[str, Option]] = {
             paper_policy,
         ),
         "lead": Option(float, "distance_lead", "the distance lead in control periods"),
-        "adapt": _PDDPG_ADAPT,
+        "adapt": adapt_option("full"),
     },
     "nmpc": {
-        "adapt": _ADAPT,
+        "adapt": adapt_option("current"),
         "standoff": Option(
             float,
             "standoff",

@@ -269,14 +269,14 @@ def components(s: Setup, records: list[dict]) -> list[dict]:
         x = np.array([np.nan if v is None else v for v in values], dtype=float)
         return float(np.nanmean(x)) if np.isfinite(x).any() else None
 
+    grouped: dict[tuple[str, str], list[dict]] = {}
+    for r in records:
+        if r["result"]:
+            grouped.setdefault((r["cell"]["task"], r["cell"]["controller"]), []).append(r["result"])
     out = []
     for task in s.tasks:
         for ctrl in s.controllers:
-            res = [
-                r["result"]
-                for r in records
-                if r["result"] and (r["cell"]["task"], r["cell"]["controller"]) == (task, ctrl)
-            ]
+            res = grouped.get((task, ctrl))
             if not res:
                 continue
             followers = [f for r in res for f in r.get("followers", [])]
