@@ -74,8 +74,8 @@ from functools import partial
 import torch
 from torch import nn
 
-from fishmj.pddpg.agent import DDPG
-from fishmj.pddpg.config import TrainConfig
+from fishmj.training.agent import DDPG
+from fishmj.training.config import TrainConfig
 
 HIDDEN = (400, 300)
 BATCH = 256
@@ -216,7 +216,7 @@ PEAK_SHAPES = {"peak_gflops": (1, 2048, 2048, 2048), "layer_gflops": (6, BATCH, 
 def dtypes(bf16: str) -> tuple[bool, ...]:
     """The bf16 flags to measure: fp32 always, bf16 per ``--bf16`` (``native``: where this CPU
     runs bf16 matmuls natively; emulated ones are tens of times slower and say nothing)."""
-    from fishmj.pddpg.threads import native_bf16
+    from fishmj.training.threads import native_bf16
 
     return (False, True) if bf16 == "always" or (bf16 == "native" and native_bf16()) else (False,)
 
@@ -276,7 +276,7 @@ def measure_end_to_end(
     those of them in ``ks``."""
     import tempfile
 
-    from fishmj.pddpg.trainer import Trainer
+    from fishmj.training.trainer import Trainer
 
     torch.set_num_threads(threads)  # the update rows' count (capped once, before they ran)
     g = torch.Generator().manual_seed(1)
@@ -362,7 +362,7 @@ def main() -> None:
     a = ap.parse_args()
     flags = dtypes(a.bf16)
     if a.procs == 1:
-        from fishmj.pddpg.threads import cap_threads
+        from fishmj.training.threads import cap_threads
 
         a.threads = cap_threads(a.threads)  # as Trainer.run does, once, before measuring
         results = [measure(a.threads, a.updates, a.ks, flags)]

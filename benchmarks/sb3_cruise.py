@@ -117,7 +117,7 @@ def export_actor(model, path: Path) -> None:
     without test-time prediction (fishmj.controllers.pddpg.policy)."""
     from fishmj.actuators import action_bounds
     from fishmj.controllers.pddpg.policy import save_policy
-    from fishmj.pddpg.config import YAW_RATE_THRESHOLD_DEG_S
+    from fishmj.training.config import YAW_RATE_THRESHOLD_DEG_S
 
     linear = [m for m in model.actor.mu if isinstance(m, torch.nn.Linear)]
     layers = [t for m in linear for t in (m.weight.detach().T.numpy(), m.bias.detach().numpy())]

@@ -16,7 +16,7 @@ from fishmj import mjcf, suite
 from fishmj.cli import main
 from fishmj.controllers.pddpg.policy import save_policy
 from fishmj.errors import InputError
-from fishmj.pddpg.config import TrainConfig
+from fishmj.training.config import TrainConfig
 
 NO_FOLDER = "/proc/fishmj-no-such/dir"  # a folder that cannot be created, even as root
 SPLIT = [2.0, 2.0, 0.0]

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import torch
 
-from fishmj.pddpg.agent import DDPG
-from fishmj.pddpg.config import TrainConfig
+from fishmj.training.agent import DDPG
+from fishmj.training.config import TrainConfig
 
 _SPEC = importlib.util.spec_from_file_location(
     "bench_train", Path(__file__).parents[1] / "benchmarks" / "bench_train.py"

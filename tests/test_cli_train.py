@@ -13,9 +13,9 @@ import torch
 from fishmj.cli import build_parser, main
 from fishmj.cli.train import config_from_args
 from fishmj.errors import InputError
-from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import SuiteBatch
 from fishmj.resources import data_path
+from fishmj.training.config import TrainConfig
+from fishmj.training.env import SuiteBatch
 
 POLICIES = data_path("policies")
 # policies/README.md's command of the default follower (its log reproduces: its first rows)

@@ -50,8 +50,8 @@ LAYERS: dict[str, tuple[str, ...]] = {
         "fishmj.video",
     ),
     # the package's __init__ re-exports the model and run_episode
-    "controller": ("fishmj", "fishmj.controllers", "fishmj.runner", "fishmj.evaluation"),
-    "trainer": ("fishmj.pddpg",),
+    "controller": ("fishmj", "fishmj.controllers", "fishmj.runner"),
+    "trainer": ("fishmj.training",),
     "study": ("fishmj.studies", "fishmj.reproduce"),
     "cli": ("fishmj.cli", "fishmj.__main__"),
 }

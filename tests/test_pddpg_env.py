@@ -9,8 +9,8 @@ import torch
 from fishmj.controllers.pddpg.observation import observe, observe_as, to_torques
 from fishmj.dynamics import rk4_step
 from fishmj.errors import InputError
-from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import SuiteBatch, episode_seed
+from fishmj.training.config import TrainConfig
+from fishmj.training.env import SuiteBatch, episode_seed
 
 
 def test_normalisation_and_reward_by_hand():

@@ -11,11 +11,11 @@ from fishmj.controllers import make_controller
 from fishmj.dynamics import rk4_step
 from fishmj.errors import InputError
 from fishmj.geometry import follower_targets, wrap_angle
-from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.env import SuiteBatch
-from fishmj.pddpg.trainer import Trainer
 from fishmj.suite.common import WaypointTracker
 from fishmj.suite.missions import MissionRanges, random_mission
+from fishmj.training.config import TrainConfig
+from fishmj.training.env import SuiteBatch
+from fishmj.training.trainer import Trainer
 
 FOLLOW = dict(role="follower", task="school/mission", plant="analytic")
 TINY = dict(

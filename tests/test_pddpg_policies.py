@@ -5,9 +5,9 @@ import pytest
 
 from fishmj.controllers import make_controller
 from fishmj.errors import InputError
-from fishmj.pddpg.evaluate import circle, fix_point
 from fishmj.reproduce.experiments import PAPER_FOLLOWER
 from fishmj.resources import data_path
+from fishmj.studies.checks import circle, fix_point
 
 PROTOCOL_POLICIES = sorted(data_path("policies", "paper_protocol").glob("leader_np5*.npz"))
 

@@ -17,10 +17,10 @@ import torch
 
 from fishmj.cli import main
 from fishmj.controllers import make_controller
-from fishmj.pddpg.agent import DDPG
-from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.threads import warn_emulated_bf16
-from fishmj.pddpg.trainer import Trainer
+from fishmj.training.agent import DDPG
+from fishmj.training.config import TrainConfig
+from fishmj.training.threads import warn_emulated_bf16
+from fishmj.training.trainer import Trainer
 
 TINY = dict(
     episodes=3,
@@ -319,7 +319,7 @@ def test_fused_adam_is_torchs_adam_bit_for_bit():
     """FusedAdam calls torch's fused kernel itself (no torch._dynamo import): the same
     parameters as torch.optim.Adam(fused=True) after 5 steps, and each loads the other's
     state_dict."""
-    from fishmj.pddpg.adam import FusedAdam
+    from fishmj.training.adam import FusedAdam
 
     g = torch.Generator().manual_seed(0)
     shapes = [(2, 4, 8), (2, 1, 8)]

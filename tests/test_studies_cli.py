@@ -224,7 +224,7 @@ def test_bad_input_exits_2_naming_the_argument(tmp_path, capsys, args, name):
 
 
 def test_headline_metric_reads_json_nulls():
-    from fishmj.studies.report import headline
+    from fishmj.studies.tables import headline
 
     school = {"followers": [{"mean_distance_m": None}, {"mean_distance_m": 0.5}]}
     assert headline(school) == ("follower_distance_m", 0.5)

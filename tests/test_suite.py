@@ -7,9 +7,9 @@ from dm_env import test_utils
 
 from fishmj import suite
 from fishmj.errors import InputError
-from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite import fish
+from fishmj.suite.summary import episode_metrics
 
 TASKS = suite.ALL_TASKS
 PLANTS = ("analytic", "mujoco-exact", "mujoco")

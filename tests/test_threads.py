@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from fishmj.pddpg.threads import _cpu_times, busy_cpus, free_cores
+from fishmj.training.threads import _cpu_times, busy_cpus, free_cores
 
 
 def test_cpu_times_parse_proc_stat(tmp_path):

@@ -1,5 +1,5 @@
 """``fishmj check``: test-time checks of controller specs on the suite's own tasks, fix-point
-success on ``fish/cruise`` and the ``fish/circle`` lap (:mod:`fishmj.pddpg.evaluate`)."""
+success on ``fish/cruise`` and the ``fish/circle`` lap (:mod:`fishmj.studies.checks`)."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from fishmj.pddpg.evaluate import circle, fix_point
+    from fishmj.studies.checks import circle, fix_point
 
     if args.plant not in PLANTS:
         raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")

@@ -12,9 +12,9 @@ from fishmj import suite
 from fishmj.cli.common import add_command, check_options, emit
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
-from fishmj.evaluation import episode_metrics, summarize
 from fishmj.plants import PLANTS
 from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.suite.summary import episode_metrics, summarize
 from fishmj.validation import argument_names, check_seed, parse_key_values
 from fishmj.video import VIEWS, VideoOptions, VideoRecorder, check_video_path, gif_every
 

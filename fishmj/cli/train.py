@@ -14,9 +14,9 @@ import torch
 
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
-from fishmj.pddpg.config import TrainConfig
-from fishmj.pddpg.tasks import TASKS
 from fishmj.plants import PLANTS
+from fishmj.training.config import TrainConfig
+from fishmj.training.episodes import TASKS
 from fishmj.validation import check_output_dir, check_seed, parse_key_values, read_text
 
 # Option strings of a field other than its --field-name (the first shows first in --help).
@@ -195,7 +195,7 @@ def _trainer(args, out: Path):
     """The Trainer the command asks for: the run in ``out`` resumed (``--resume``), or a new
     one (refused where ``out`` holds a run, unless ``--force``, which replaces its files); a new
     run's folder is made once its configuration holds."""
-    from fishmj.pddpg.trainer import Trainer, run_files
+    from fishmj.training.trainer import Trainer, run_files
 
     if args.resume and args.force:
         raise InputError("--force with --resume: expected one of them (replace or continue)")

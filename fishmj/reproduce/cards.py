@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.errors import InputError
-from fishmj.studies.report import markdown_table
+from fishmj.studies.tables import markdown_table
 
 LEADER = "pddpg:policies/leader_np5.npz"
 PROTOCOL = ",".join(

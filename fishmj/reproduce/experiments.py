@@ -19,9 +19,9 @@ from pathlib import Path
 from fishmj import suite
 from fishmj.controllers import Controller, controller_from_spec, make_controller
 from fishmj.controllers.pddpg import POLICY_DIR, PDDPGController
-from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.episode import Episode
+from fishmj.suite.summary import episode_metrics
 
 SWEEP_POLICIES = POLICY_DIR / "sweep"
 PAPER_PDDPG = "pddpg+adapt=off"  # the shipped PDDPG policy of the fish's role on the paper's model

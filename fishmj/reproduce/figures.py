@@ -10,10 +10,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fishmj.evaluation import SQUARE_WINDOW_S  # noqa: E402
 from fishmj.files import atomic_path
 from fishmj.geometry import POOL_SIZE, target_error  # noqa: E402
 from fishmj.suite.episode import Episode  # noqa: E402
+from fishmj.suite.summary import SQUARE_WINDOW_S  # noqa: E402
 
 POOL = (0.0, POOL_SIZE)
 

@@ -33,11 +33,11 @@ from pathlib import Path
 from fishmj import __version__, entrypoints, suite
 from fishmj.controllers import controller_from_spec, parse_spec
 from fishmj.controllers.spec import POLICY_FILES
-from fishmj.evaluation import episode_metrics
 from fishmj.files import file_digest
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.layouts import layout_path
 from fishmj.suite.randomize import Randomization
+from fishmj.suite.summary import episode_metrics
 
 
 def _factory_defaults(task: str) -> dict:
@@ -198,7 +198,7 @@ def cell_environment(cell: dict):
 
 
 def run_cell(cell: dict) -> dict:
-    """Run ``cell``'s episode; its metrics (``fishmj.evaluation.episode_metrics``) and score."""
+    """Run ``cell``'s episode; its metrics (``fishmj.suite.summary.episode_metrics``) and score."""
     env = cell_environment(cell)
     episode = run_episode(env, _policy(env.task, cell))
     steps = env.task.step_limit

@@ -21,9 +21,9 @@ import numpy as np
 
 from fishmj.studies.cells import make_cell, run_cell
 from fishmj.studies.grid import run_grid
-from fishmj.studies.report import first_errors, text_table, write_json
 from fishmj.studies.robustness_grid import DIRECTIONS, QUICK_TIME_LIMITS, current
 from fishmj.studies.robustness_report import BASELINE
+from fishmj.studies.tables import first_errors, text_table, write_json
 
 TASK = "school/square"
 PLANT = "mujoco"

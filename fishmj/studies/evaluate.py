@@ -27,7 +27,7 @@ from fishmj.files import atomic_write_text
 from fishmj.studies import plots, stats
 from fishmj.studies.cells import default_time_limit, make_cell, run_cell
 from fishmj.studies.grid import run_grid
-from fishmj.studies.report import (
+from fishmj.studies.tables import (
     first_errors,
     flat_row,
     group_mean,

@@ -32,10 +32,10 @@ import numpy as np
 from fishmj import metrics, suite
 from fishmj.controllers import Controller, controller_from_spec
 from fishmj.errors import InputError
-from fishmj.evaluation import episode_metrics
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.studies.stats import mean_ci
 from fishmj.suite.school import SQUARE_WINDOW_S
+from fishmj.suite.summary import episode_metrics
 
 LAYOUTS = ("square", "triangle", "zigzag")
 RANDOM = "random"  # the layout name of the task school/random (one drawn school per seed)

@@ -17,7 +17,7 @@ import numpy as np
 from fishmj.files import atomic_write_text
 from fishmj.machine import describe
 from fishmj.runner import REFERENCES
-from fishmj.studies.report import markdown_table, write_json
+from fishmj.studies.tables import markdown_table, write_json
 
 PROFILE_TAUS = (250.0, 500.0, 750.0, 900.0)  # scores whose profile fractions the page prints
 SB3_BASELINE = "pddpg:policies/sb3/td3_cruise.npz+adapt=off"  # policies/sb3/README.md

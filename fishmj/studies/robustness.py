@@ -31,7 +31,6 @@ from fishmj.machine import describe
 from fishmj.studies import plots, robustness_report
 from fishmj.studies.cells import run_cell
 from fishmj.studies.grid import run_grid
-from fishmj.studies.report import first_errors, flat_row, group_mean, text_table, write_json
 from fishmj.studies.robustness_grid import (
     AXES,
     CONTROLLERS,
@@ -52,6 +51,7 @@ from fishmj.studies.robustness_stats import (
     same_plant,
     sensitivity,
 )
+from fishmj.studies.tables import first_errors, flat_row, group_mean, text_table, write_json
 
 __all__ = ["AXES", "CONTROLLERS", "SEEDS", "TASKS", "USER", "components", "run", "setup"]
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from fishmj.studies import plots
-from fishmj.studies.report import markdown_table
+from fishmj.studies.tables import markdown_table
 from fishmj.suite.rewards import FOLLOW_DISTANCE, POINTING
 
 KINDS = {

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import torch
 
-from fishmj.pddpg import networks as nets
-from fishmj.pddpg.adam import FusedAdam
-from fishmj.pddpg.config import TrainConfig
+from fishmj.training import networks as nets
+from fishmj.training.adam import FusedAdam
+from fishmj.training.config import TrainConfig
 
 Params = nets.Params
 

@@ -28,12 +28,12 @@ from tqdm import tqdm
 
 from fishmj.controllers.pddpg.policy import save_policy
 from fishmj.files import atomic_write_text, atomic_writer
-from fishmj.pddpg.agent import DDPG
-from fishmj.pddpg.buffer import ReplayBuffer
-from fishmj.pddpg.checkpoint import load_checkpoint, save_checkpoint
-from fishmj.pddpg.config import UPDATES_PER_STEP, YAW_RATE_THRESHOLD_DEG_S, TrainConfig
-from fishmj.pddpg.env import SuiteBatch
-from fishmj.pddpg.threads import cap_threads, warn_emulated_bf16
+from fishmj.training.agent import DDPG
+from fishmj.training.buffer import ReplayBuffer
+from fishmj.training.checkpoint import load_checkpoint, save_checkpoint
+from fishmj.training.config import UPDATES_PER_STEP, YAW_RATE_THRESHOLD_DEG_S, TrainConfig
+from fishmj.training.env import SuiteBatch
+from fishmj.training.threads import cap_threads, warn_emulated_bf16
 
 LOG_COLUMNS = [
     "slot",

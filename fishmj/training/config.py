@@ -2,9 +2,9 @@
 
 Values come from ``paper.toml`` ([pddpg], [state], [actions]) so the paper's numbers live in one
 place; what the paper does not print (exploration noise, buffer size, the episode task) is a
-named default here, documented where it is used. The episodes are a suite task and its
-arguments (``task``, ``task_kwargs``; ``fishmj/pddpg/tasks.py``). Each field's ``help`` is what
-``fishmj train --help`` prints for it.
+named default here, documented where it is used. The episodes are a suite task and
+its arguments (``task``, ``task_kwargs``; ``fishmj/training/episodes.py``). Each field's
+``help`` is what ``fishmj train --help`` prints for it.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from fishmj.controllers.pddpg.observation import OBSERVATIONS, PREDICT_TARGETS
 from fishmj.errors import InputError
 from fishmj.features import D_MAX_COOPERATIVE
 from fishmj.paper import paper
-from fishmj.pddpg.legacy import migrate
-from fishmj.pddpg.tasks import Episodes, episode_task
+from fishmj.training.episodes import Episodes, episode_task
+from fishmj.training.legacy import migrate
 
 _P = paper()["pddpg"]
 
@@ -60,7 +60,7 @@ class TrainConfig:
     )
     task_kwargs: dict = _opt(
         {},
-        "one argument of the task (fishmj/pddpg/tasks.py), repeat for each: time_limit (s), "
+        "one argument of the task (fishmj/training/episodes.py), repeat for each: time_limit (s), "
         "success_distance, terminate_on_success, d_max, keep_distance, randomise "
         "(KNOB=LO:HI,...: mass_scale, damping_scale, drag_scale, thrust_gain, moment_gain, "
         "tau_s, current (a speed, any direction), noise_std drawn per episode); fish/cruise also "
@@ -137,7 +137,7 @@ class TrainConfig:
 
     @cached_property
     def episode_task(self) -> Episodes:
-        """The task's episode rules (``fishmj/pddpg/tasks.py``)."""
+        """The task's episode rules (``fishmj/training/episodes.py``)."""
         return episode_task(self.task, self.task_kwargs)
 
     @property

@@ -7,7 +7,7 @@ generator, the fish stepped through ``env.step``; the rules every training task 
 (observations, the predictive buffer, eq (10)'s rewards, Done, checkpoints) are the view's.
 
 ``fish/cruise`` (the paper's training task; the paper does not print it; its arguments are
-``fishmj.pddpg.tasks.CruiseEpisodes``): start pose x, y uniform in [1, 7] m, yaw uniform in
+``fishmj.training.episodes.CruiseEpisodes``): start pose x, y uniform in [1, 7] m, yaw uniform in
 [-pi, pi), at rest; target uniform in the same square at least ``min_distance`` (1 m) away;
 ``time_limit`` (30 s: 300 control periods of 0.1 s). Done (success) when d_sg <
 ``success_distance`` (0.3 m): the episode ends and the transition is terminal (with
@@ -15,7 +15,7 @@ generator, the fish stepped through ``env.step``; the rules every training task 
 the target). Leaving the 8 m square pool also ends the episode, but as a *truncation* (the
 critic bootstraps through it), so that with eq (10)'s all-negative rewards escaping the pool can
 never look better than reaching the target; so does the step limit. ``school/mission``
-(``fishmj.pddpg.tasks.MissionEpisodes``, ``fishmj.suite.follow_mission.FollowMission``): the
+(``fishmj.training.episodes.MissionEpisodes``, ``fishmj.suite.follow_mission.FollowMission``): the
 target is the eq (1) point of a virtual leader on a random mission, moving every step; no end at
 success.
 
@@ -50,9 +50,9 @@ from fishmj.controllers.pddpg.observation import (
 )
 from fishmj.features import K1, d_max_from_start, reward
 from fishmj.geometry import POOL_SIZE
-from fishmj.pddpg.config import YAW_RATE_THRESHOLD_DEG_S, TrainConfig
-from fishmj.pddpg.legacy import upgrade_state_dict
 from fishmj.suite import load_name
+from fishmj.training.config import YAW_RATE_THRESHOLD_DEG_S, TrainConfig
+from fishmj.training.legacy import upgrade_state_dict
 
 
 def episode_seed(gen: torch.Generator) -> int:

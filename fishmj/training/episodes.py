@@ -4,7 +4,7 @@
 ``fishmj.suite.load(domain, task, task_kwargs=...)`` takes them: ``fish/cruise`` (the paper's
 fix points) or ``school/mission`` (ours: a follower behind a leader on a random mission). The
 trainer plays K episodes of the task at once through a batched view of the suite
-(``fishmj.pddpg.env.SuiteBatch``). The arguments of a task are the fields of its class below
+(``fishmj.training.env.SuiteBatch``). The arguments of a task are the fields of its class below
 (an unknown one is an InputError naming it): some go to the suite task
 (:meth:`Episodes.suite_kwargs`), the others are Algorithm 1's rules, which the trainer keeps
 (its step limit, Done, d_max, the reward's offset).
@@ -22,8 +22,8 @@ from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
 from fishmj.mjcf import Knobs
 from fishmj.paper import paper
-from fishmj.pddpg.legacy import RENAMED_TASKS
 from fishmj.suite.follow_mission import thrust_scale_range
+from fishmj.training.legacy import RENAMED_TASKS
 
 # Plant knobs domain randomisation may draw (``fishmj.mjcf.Knobs`` and the MuJoCo plant's
 # sensor noise); ``current`` is a speed (m/s) whose direction is drawn uniform.
