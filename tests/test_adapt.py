@@ -206,19 +206,3 @@ def test_adapt_runs_through_the_cli(spec, capsys, monkeypatch):
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out.splitlines()[-1])
     assert [f["controller"] for f in out["followers"]] == [spec, spec]
-
-
-def test_currents_study_tables_every_condition(tmp_path, capsys, monkeypatch):
-    argv = ["currents", "--controllers", "los,nmpc+adapt", "--seeds", "1", "--time-limit", "1"]
-    assert main([*argv, "--jobs", "1", "--out", str(tmp_path), "--json"]) == 0
-    out = json.loads(capsys.readouterr().out.splitlines()[-1])
-    rows = {(r["controller"], r["condition"]): r for r in out["table"]}
-    assert set(rows) == {
-        (c, k) for c in ("los", "nmpc+adapt") for k in ("still", "+x", "-x", "+y", "-y")
-    }
-    assert out["conditions"]["-y"] == {"current": [0.0, -0.2]} and not out["errors"]
-    assert rows[("los", "still")]["score_ratio"] == 1.0
-    for (_, cond), row in rows.items():  # each score against LOS's under the same current
-        assert row["score_vs_los"] == row["score"] / rows[("los", cond)]["score"]
-    assert any(t.startswith("score / los's") for t in out["tables"])
-    assert (tmp_path / "currents.json").is_file()

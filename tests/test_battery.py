@@ -467,9 +467,6 @@ def test_a_read_only_folder_names_the_path_not_a_temporary_file(tmp_path, capsys
 
 # ----- issue 40: a study never reports a failed or substituted run as a result -------------
 REFUSED_40 = [
-    (["currents", "--speed", "inf"], ["--speed inf"]),
-    (["currents", "--time-limit", "inf"], ["--time-limit inf"]),
-    (["currents", "--controllers", "pddpg,los", "--policies", "{tmp}"], ["--policies", "pddpg"]),
     ([*TINY_TRAIN, "--task-arg", "randomise=mass_scale=1:1,mass_scale=2:2"], ["given twice"]),
     ([*TINY_TRAIN, "--task-arg", "randomise=damping_scale=0:1"], ["randomise", "damping_scale"]),
     ([*TINY_EVAL, "--controllers", "nmpc+crab+adapt=off"], ["--controllers", "crab", "adapt"]),

@@ -30,10 +30,8 @@ until the estimate moves off them; each fish its own estimate), and the actor se
 relative to that water: a policy that sees the target's velocity gets it minus the current (a
 follower then points at its eq (1) point and swims the water speed it needs), eq (9)'s pair (the
 leader) is steered upstream of its waypoint by the drift over the time to reach it
-(:func:`~fishmj.controllers.pddpg.observation.upstream_target`). Without it the school drifts on
-the straight legs of ``school/square`` in a 0.2 m/s current and a follower leaves the pool in
-two of four directions; with it the school holds together and scores close to LOS under the
-same current (``fishmj currents``; experiments/online_estimation/README.md).
+(:func:`~fishmj.controllers.pddpg.observation.upstream_target`), so the school holds together
+in a current (experiments/online_estimation/README.md).
 
 ``distance_lead`` (control periods; default N_p for a policy that sees the target's velocity,
 i.e. one trained on moving targets, 0 for eq (9)'s ``paper`` pair): once the fish is more than
