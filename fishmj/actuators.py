@@ -29,3 +29,16 @@ def action_bounds(role: Role) -> tuple[np.ndarray, np.ndarray]:
 
 
 ACTION_LOW, ACTION_HIGH = action_bounds("follower")  # the motors' range (the widest role)
+
+
+def to_physical(action: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Normalised actions (..., 2), clipped to [-1, 1], as (tau_u, tau_r) in ``[low, high]``: the
+    one map from an RL agent's action to N and N m (the suite's tasks, ``sb3:`` policies)."""
+    a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
+    return low + (a + 1.0) * 0.5 * (high - low)
+
+
+def to_normalised(physical: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`to_physical`: (tau_u, tau_r) (..., 2) in [-1, 1], clipped there."""
+    p = np.asarray(physical, dtype=float)
+    return np.clip(2.0 * (p - low) / (high - low) - 1.0, -1.0, 1.0)

@@ -81,7 +81,7 @@ def test_test_time_prediction_places_the_target_by_the_controllers_rule(rule):
     ctrl.network_action = lambda obs: seen.append(obs) or act(obs)
     state = np.array([3.0, 3.0, 0.2, 0.25, 0.0, np.radians(40.0)])
     ctrl.act(state, np.array([4.0, 3.5]))
-    torques = ctrl._last_torques.copy()
+    torques = ctrl.applied.copy()
     ctrl.act(state, np.array([4.03, 3.5]))  # the target moves at 0.3 m/s along x
     v = np.array([0.3, 0.0])
     target = np.array([4.03, 3.5]) + (rule == "velocity") * v * 0.1 * ctrl.n_p

@@ -74,8 +74,9 @@ class Controller(ABC):
         that cannot take effect; cheap, so a spec is checked before anything is built."""
 
     def reset(self) -> None:
-        """Forget the previous episode (warm starts, filters, statistics)."""
+        """Forget the previous episode (warm starts, filters, statistics, the last action)."""
         self.stats = []
+        self.applied = np.zeros(2)
         if self.estimator is not None:
             self.estimator.reset()
 
@@ -151,12 +152,14 @@ class Controller(ABC):
 
     def _record(self, action: np.ndarray, elapsed: float) -> np.ndarray:
         """The action :meth:`control` chose, within the role's bounds (a non-finite one replaced by
-        full thrust ahead), and its :class:`StepStats` kept."""
+        full thrust ahead): the one clip of a controller's action, kept in ``applied``, with its
+        :class:`StepStats`."""
         action = np.asarray(action, dtype=float)
         if not np.all(np.isfinite(action)):
             action, self._last_status = np.array([self.low[0], 0.0]), "nonfinite-action"
         self.stats.append(StepStats(elapsed, self._last_iterations, self._last_status))
         action = np.clip(action, self.low, self.high)
+        self.applied = action.copy()
         if self.estimator is not None:
             self.estimator.applied(action)
         return action

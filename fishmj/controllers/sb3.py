@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fishmj.actuators import to_physical
 from fishmj.controllers.base import Controller, Role
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
@@ -95,5 +96,4 @@ class SB3Controller(Controller):
 
     def control(self, state: np.ndarray, target: np.ndarray) -> np.ndarray:
         action, _ = self.model.predict(self._view(), deterministic=True)
-        a = np.clip(np.asarray(action, dtype=float).reshape(2), -1.0, 1.0)
-        return self.low + (a + 1.0) * 0.5 * (self.high - self.low)
+        return to_physical(np.reshape(action, 2), self.low, self.high)

@@ -37,7 +37,7 @@ from dm_control.suite import base
 from dm_env import specs
 
 from fishmj import metrics
-from fishmj.actuators import Role, action_bounds
+from fishmj.actuators import Role, action_bounds, to_normalised, to_physical
 from fishmj.energy import energy_metrics
 from fishmj.errors import InputError
 from fishmj.features import normalised_state, reward_terms
@@ -175,16 +175,14 @@ class TargetTask(base.Task):
     def normalised_action(self, physical: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`physical_action`, shaped like the action spec."""
         p = np.asarray(physical, dtype=float).reshape(self.n_controlled, 2)
-        a = 2.0 * (p - self._low) / (self._high - self._low) - 1.0
-        return np.clip(a, -1.0, 1.0).reshape(self._shape(2))
+        return to_normalised(p, self._low, self._high).reshape(self._shape(2))
 
     def physical_action(self, action: np.ndarray) -> np.ndarray:
         """Map normalised actions (n_controlled, 2) in [-1, 1] to N and N m."""
         a = check_action(action, self._shape(2))
         if not np.all(np.isfinite(a)):
             raise InputError(f"action {a.tolist()}: contains NaN or infinite values")
-        a = np.clip(a, -1.0, 1.0)
-        return self._low + (a + 1.0) * 0.5 * (self._high - self._low)
+        return to_physical(a, self._low, self._high)
 
     def before_step(self, action, physics: FishPhysics) -> None:
         full = np.zeros((physics.n_fish, 2))

@@ -147,7 +147,6 @@ class PDDPGController(Controller):
         super().reset()
         self._target: np.ndarray | None = None
         self._d_max = 1.0
-        self._last_torques = np.array([0.0, 0.0])
         self._velocity.reset()
 
     def memory(self) -> np.ndarray:
@@ -156,7 +155,7 @@ class PDDPGController(Controller):
         nan2 = (np.nan, np.nan)
         target = nan2 if self._target is None else self._target
         prev = nan2 if self._velocity.previous is None else self._velocity.previous
-        own = np.array([self._d_max, *self._last_torques, *target, *prev], dtype=float)
+        own = np.array([self._d_max, *self.applied, *target, *prev], dtype=float)
         return np.concatenate([own, super().memory()])
 
     def restore(self, memory: np.ndarray) -> None:
@@ -164,7 +163,7 @@ class PDDPGController(Controller):
         n = 7 + super().memory().size
         if m.shape != (n,):
             raise InputError(f"pddpg memory: expected {n} numbers, got shape {m.shape}")
-        self._d_max, self._last_torques = float(m[0]), m[1:3].copy()
+        self._d_max, self.applied = float(m[0]), m[1:3].copy()
         self._target = None if np.isnan(m[3]) else m[3:5].copy()
         self._velocity.previous = None if np.isnan(m[5]) else m[5:7].copy()
         super().restore(m[7:])
@@ -241,19 +240,16 @@ def _act_rows(ctrls: list[PDDPGController], states: np.ndarray, targets: np.ndar
     for i in np.flatnonzero(turning):  # one fish at a time: the one-fish RK4 path's numbers
         k = ctrls[i]  # its own current estimate (+adapt; None: still water)
         params, water = k.model_params(), k.water_current()
-        seen[i] = predict(states[i], k._last_torques, c.n_p, params, c.dt, water)
+        seen[i] = predict(states[i], k.applied, c.n_p, params, c.dt, water)
         seen_target[i] = predicted_target(targets[i], velocity[i], c.n_p, c.predict_target, c.dt)
     if c.estimator is not None:  # +adapt: the target relative to the water
         seen_target, velocity = _in_water(ctrls, seen, seen_target, velocity)
     obs = observe_as(c.observation, seen, seen_target, d_max, velocity)
     if c.distance_lead:
         obs = lead_distance(obs, seen, seen_target, velocity, d_max, c.distance_lead, c.dt)
-    torques = to_torques(
+    return to_torques(
         c.network_action(obs), float(c.meta["thrust_half_range"]), float(c.meta["moment_limit"])
     )
-    for k, tau in zip(ctrls, torques):
-        k._last_torques = np.clip(tau, k.low, k.high)
-    return torques
 
 
 def _in_water(
