@@ -112,12 +112,13 @@ def _carries(value, name: str) -> bool:
 
 def trace(names: tuple[str, ...] = TRACED) -> dict[str, dict[str, list[str]]]:
     """For each plant argument in ``names``, the fishmj modules whose functions are called
-    with it during one short ``fishmj run`` that sets all of them, and the functions among them
-    that check or parse it (named ``check*``, ``parse*`` or ``*_arguments``)."""
+    with it during one short ``fishmj run`` that sets all of them, how many such calls, and the
+    functions among them that check or parse it (``check*``, ``parse*``, ``*_arguments``)."""
     from fishmj.cli import main
 
     seen: dict[str, set[str]] = {n: set() for n in names}
     checks: dict[str, set[str]] = {n: set() for n in names}
+    calls: Counter = Counter()
 
     def profile(frame, event, _arg):
         if event != "call":
@@ -129,6 +130,7 @@ def trace(names: tuple[str, ...] = TRACED) -> dict[str, dict[str, list[str]]]:
         for n in names:
             if n in local or any(_carries(v, n) for v in local.values()):
                 seen[n].add(module)
+                calls[n] += 1
                 code = frame.f_code.co_name
                 if code.lstrip("_").startswith(("check", "parse")) or code.endswith("_arguments"):
                     checks[n].add(f"{module}.{code}")
@@ -141,7 +143,10 @@ def trace(names: tuple[str, ...] = TRACED) -> dict[str, dict[str, list[str]]]:
             main(argv)
     finally:
         sys.setprofile(None)
-    return {n: {"modules": sorted(seen[n]), "checked_by": sorted(checks[n])} for n in names}
+    return {
+        n: {"modules": sorted(seen[n]), "calls": calls[n], "checked_by": sorted(checks[n])}
+        for n in names
+    }
 
 
 def main() -> int:
@@ -167,7 +172,7 @@ def main() -> int:
         print(f"  {edge:<24} {n}")
     print(f"upward arrows: {len(s['upward_arrows'])}; circles: {len(s['circles'])}")
     for name, t in s["traced"].items():
-        print(f"{name}: {len(t['modules'])} modules: {', '.join(t['modules'])}")
+        print(f"{name}: {len(t['modules'])} modules, {t['calls']} calls: {', '.join(t['modules'])}")
         print(f"  checked by {len(t['checked_by'])}: {', '.join(t['checked_by'])}")
     return 0
 
