@@ -192,7 +192,7 @@ class PDDPGController(Controller):
         leaders: Sequence[np.ndarray | None],
     ) -> np.ndarray:
         """Controllers of one policy file with the same settings act in one vectorised pass
-        (one matrix product per layer for the school; ~7x less time per fish at 64), each
+        (one matrix product per layer for the whole school; benchmarks/bench_school.py), each
         with its own memory, the same numbers as one by one; others act one by one."""
         first = controllers[0]
         if len(controllers) == 1 or any(c._settings != first._settings for c in controllers):
