@@ -1,4 +1,4 @@
-"""The follower comparison of issue 11: every follower controller on every school layout, plant
+"""The follower comparison: every follower controller on every school layout, plant
 and eq-(1) form, with the same leader, scored by the paper's phi_sg RMSE / MAE over t in
 [10 s, 20 s] and the mean follower-target distance over that window, beside the followers' score
 (the suite's, ``followers_score``: 0-1000 over the whole episode).
