@@ -37,30 +37,15 @@ def layers_module():
     return module
 
 
-def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """Import circles (a package's __init__ re-exporting its own modules left out, as the test
-    does)."""
-
-    def edges(m: str) -> set[str]:
-        inner = {d for d in graph[m] if not (m.startswith(d + ".") and d != "fishmj")}
-        return inner - ({"fishmj"} if m != "fishmj" else set())
-
-    state: dict[str, int] = {}
-    found: list[list[str]] = []
-
-    def visit(m: str, path: list[str]) -> None:
-        state[m] = 1
-        for d in sorted(edges(m)):
-            if state.get(d) == 1:
-                found.append([*path[path.index(d) :], d])
-            elif d not in state:
-                visit(d, [*path, d])
-        state[m] = 2
-
-    for m in sorted(graph):
-        if m not in state:
-            visit(m, [m])
-    return found
+def circles(t) -> list[list[str]]:
+    """The checkout's import circles (an older test_layers.py only asserts there are none)."""
+    if hasattr(t, "import_cycles"):
+        return t.import_cycles(t.GRAPH)
+    try:
+        t.test_no_import_cycles()
+    except AssertionError as exc:
+        return [str(exc).splitlines()]
+    return []
 
 
 def structure() -> dict:
@@ -98,7 +83,7 @@ def structure() -> dict:
         "floors": floors,
         "arrows_between_floors": {f"{a} -> {b}": n for (a, b), n in sorted(arrows.items())},
         "upward_arrows": upward,
-        "circles": cycles(t.GRAPH),
+        "circles": circles(t),
     }
 
 

@@ -114,13 +114,13 @@ def test_no_import_from_a_lower_layer_of_a_higher_one():
     assert not upward, "\n".join(upward)
 
 
-def test_no_import_cycles():
-    """Depth-first search for a back edge; the package's __init__ importing its own
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Depth-first search for back edges; the package's __init__ importing its own
     submodules is how packages re-export, so edges into a package's __init__ from inside the
-    package are left out."""
+    package are left out (scripts/structure.py prints these too)."""
 
     def edges(m: str) -> set[str]:
-        return {d for d in GRAPH[m] if not (m.startswith(d + ".") and d != "fishmj")} - (
+        return {d for d in graph[m] if not (m.startswith(d + ".") and d != "fishmj")} - (
             {"fishmj"} if m != "fishmj" else set()
         )
 
@@ -136,7 +136,12 @@ def test_no_import_cycles():
                 visit(d, [*path, d])
         state[m] = 2
 
-    for m in sorted(MODULES):
+    for m in sorted(graph):
         if m not in state:
             visit(m, [m])
+    return cycles
+
+
+def test_no_import_cycles():
+    cycles = import_cycles(GRAPH)
     assert not cycles, "\n".join(" -> ".join(c) for c in cycles)

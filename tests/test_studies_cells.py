@@ -9,6 +9,7 @@ from fishmj.controllers.los import LOSController
 from fishmj.controllers.pddpg import PDDPGController
 from fishmj.studies.cells import cell_environment, run_cell
 from fishmj.suite import fish, school
+from fishmj.suite.environment import task_arguments
 
 
 def _cell(task: str, controller: str, time_limit: float = 3.0) -> dict:
@@ -43,11 +44,12 @@ def test_follow_default_leader_is_los():
     )
 
 
-def test_factory_signatures_show_task_arguments_and_defaults():
-    params = inspect.signature(school.follow).parameters
-    assert params["leader_controller"].default == "los" and params["n_followers"].default == 1
-    assert params["time_limit"].default == 60.0 and params["plant"].default == "mujoco"
-    cruise = inspect.signature(fish.cruise_paper).parameters
-    assert cruise["target"].default == (6.0, 6.0) and "terminate_on_success" in cruise
+def test_task_arguments_list_every_argument_of_a_factory_with_its_default():
+    follow = task_arguments(school.follow)
+    assert follow["leader_controller"] == "los" and follow["n_followers"] == 1
+    assert follow["time_limit"] == 60.0 and follow["plant"] == "mujoco"
+    cruise = task_arguments(fish.cruise_paper)
+    assert cruise["target"] == (6.0, 6.0) and "terminate_on_success" in cruise
+    assert inspect.signature(fish.cruise_paper).parameters["target"].default == (6.0, 6.0)
     with pytest.raises(TypeError, match="speed"):
         fish.cruise(speed=3)

@@ -14,6 +14,7 @@ from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS
 from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.suite.environment import task_arguments
 from fishmj.suite.summary import episode_metrics, summarize
 from fishmj.validation import argument_names, check_seed, parse_key_values
 from fishmj.video import VIEWS, VideoOptions, VideoRecorder, check_video_path, gif_every
@@ -117,9 +118,8 @@ def mission_from_args(args) -> Mission:
     """The mission the task, controller, plant and KEY=VALUE options ask for, checked (the
     task's own arguments when its first episode is built)."""
     factory = task_factory(args.task)
-    task_args = parse_key_values(
-        "--task-arg", args.task_arg or [], argument_names(factory, exclude=_SET_BY_COMMAND)
-    )
+    known = [k for k in task_arguments(factory) if k not in _SET_BY_COMMAND]
+    task_args = parse_key_values("--task-arg", args.task_arg or [], known)
     plant_args = parse_key_values(
         "--plant-arg", args.plant_arg or [], plant_argument_names(args.plant)
     )
@@ -132,8 +132,11 @@ def mission_from_args(args) -> Mission:
         followers = check_specs("--followers", args.followers.split(","))
     # a task whose leader is scripted by default (school/follow, school/mission) takes it
     # from --leader (else --controller); the result records it
-    default = inspect.signature(factory).parameters.get("leader_controller")
-    extra = {"leader_controller": leader} if default and default.default is not None else {}
+    scripted = task_arguments(factory).get("leader_controller") not in (
+        None,
+        inspect.Parameter.empty,
+    )
+    extra = {"leader_controller": leader} if scripted else {}
     return Mission(args.task, args.plant, leader, followers, follower, extra, task_args, plant_args)
 
 

@@ -35,6 +35,7 @@ from fishmj.controllers import controller_from_spec, parse_spec
 from fishmj.controllers.spec import POLICY_FILES
 from fishmj.files import file_digest
 from fishmj.runner import ControllerPolicy, run_episode
+from fishmj.suite.environment import task_arguments
 from fishmj.suite.layouts import layout_path
 from fishmj.suite.randomize import Randomization
 from fishmj.suite.summary import episode_metrics
@@ -43,8 +44,8 @@ from fishmj.suite.summary import episode_metrics
 def _factory_defaults(task: str) -> dict:
     """Keyword defaults of the suite factory of ``task``."""
     domain, name = task.split("/")
-    params = inspect.signature(getattr(suite, domain).SUITE[name]).parameters
-    return {k: p.default for k, p in params.items() if p.default is not inspect.Parameter.empty}
+    defaults = task_arguments(getattr(suite, domain).SUITE[name])
+    return {k: v for k, v in defaults.items() if v is not inspect.Parameter.empty}
 
 
 def default_time_limit(task: str) -> float:

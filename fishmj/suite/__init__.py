@@ -2,8 +2,9 @@
 
 Every task factory takes ``random=`` (seed or RandomState) and ``plant=`` (``analytic``,
 ``mujoco``, ``mujoco-exact``) plus ``plant_kwargs=`` (the MuJoCo plants' mismatch knobs) as
-task kwargs; specs are identical on every plant. Factories carry their tasks' real signatures
-(``inspect.signature(fishmj.suite.school.follow)`` lists every task argument with its default).
+task kwargs; specs are identical on every plant. Factories are plain functions, dm_control
+style; :func:`task_arguments` lists every argument of one with its default
+(``task_arguments(fishmj.suite.school.follow)``).
 Episodes end on success, which is absorbing (``fishmj.suite.common``): returns rank policies as
 their missions do.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 from fishmj.errors import InputError
 from fishmj.suite import fish, school
+from fishmj.suite.environment import task_arguments as task_arguments
 
 _DOMAINS = {"fish": fish, "school": school}
 

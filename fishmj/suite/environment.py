@@ -1,11 +1,14 @@
-"""The dm_control Environment of a fishmj task and the suite's factories: ``name(time_limit,
-random, plant, plant_kwargs, environment_kwargs, randomize, *, <the task's arguments>)``."""
+"""The dm_control Environment of a fishmj task, and what the suite's plain factories share:
+``name(time_limit, random, **kwargs)`` marked with the task it builds (:func:`builds`), its
+keywords the environment's (plant, plant_kwargs, environment_kwargs, randomize) and the task's
+(:func:`task_arguments` lists them with their defaults)."""
 
 from __future__ import annotations
 
 import inspect
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from dm_control.rl import control
@@ -72,71 +75,54 @@ def make_environment(
     )
 
 
-_ENVIRONMENT_PARAMETERS = (
-    inspect.Parameter("time_limit", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation="float"),
-    inspect.Parameter("random", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None),
-    inspect.Parameter(
-        "plant", inspect.Parameter.POSITIONAL_OR_KEYWORD, default="mujoco", annotation="str"
-    ),
-    inspect.Parameter(
-        "plant_kwargs",
-        inspect.Parameter.POSITIONAL_OR_KEYWORD,
-        default=None,
-        annotation="dict | None",
-    ),
-    inspect.Parameter(
-        "environment_kwargs",
-        inspect.Parameter.POSITIONAL_OR_KEYWORD,
-        default=None,
-        annotation="dict | None",
-    ),
-    inspect.Parameter(
-        "randomize", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None, annotation="object"
-    ),
-)
+# what every factory takes beside its task's arguments, with the defaults
+ENVIRONMENT_ARGUMENTS = {
+    "plant": "mujoco",
+    "plant_kwargs": None,
+    "environment_kwargs": None,
+    "randomize": None,
+}
 
 
-def task_factory(
-    name: str, task_class: Callable[..., TargetTask], time_limit: float, doc: str, **defaults
-):
-    """A suite factory ``name(time_limit, random, plant, plant_kwargs, environment_kwargs, *,
-    <task_class's arguments>)`` whose task is ``task_class(random=random, **task_args)``
-    (``task_class``: a task class, or a function building one).
+def builds(task_class: Callable[..., TargetTask]) -> Callable[[Callable], Callable]:
+    """Mark a suite factory as building ``task_class`` (a task class, or a function building
+    one), whose arguments the factory takes as keywords (:func:`task_arguments`)."""
 
-    ``defaults`` replace the class's own defaults for this task. The factory carries the real
-    ``__signature__`` (so ``inspect``, ``help()`` and the studies see every task argument) and
-    binds calls against it: an unknown argument is a TypeError naming it."""
-    task_params = [
-        p for p in inspect.signature(task_class).parameters.values() if p.name != "random"
-    ]
-    if any(p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) for p in task_params):
-        raise TypeError(f"{name}: {task_class.__name__} must name its arguments (no *args, **kw)")
-    unknown = set(defaults) - {p.name for p in task_params}
-    if unknown:
-        raise TypeError(f"{name}: {task_class.__name__} has no arguments {sorted(unknown)}")
-    signature = inspect.Signature(
-        [
-            _ENVIRONMENT_PARAMETERS[0].replace(default=time_limit),
-            *_ENVIRONMENT_PARAMETERS[1:],
-            *(
-                p.replace(kind=p.KEYWORD_ONLY, default=defaults.get(p.name, p.default))
-                for p in task_params
-            ),
-        ]
-    )
-    env_names = [p.name for p in _ENVIRONMENT_PARAMETERS]
+    def mark(factory: Callable) -> Callable:
+        factory.task_class = task_class
+        return factory
 
-    def factory(*args, **kwargs) -> control.Environment:
-        bound = signature.bind(*args, **kwargs)
-        bound.apply_defaults()
-        env_args = {k: bound.arguments.pop(k) for k in env_names}
-        check_arguments(task_class, bound.arguments)
-        random = env_args.pop("random")
-        task = task_class(random=check_random(random), **bound.arguments)
-        seed = int(random) if isinstance(random, (int, np.integer)) else None
-        return make_environment(task, **env_args, seed=seed)
+    return mark
 
-    factory.__name__ = factory.__qualname__ = name
-    factory.__doc__ = doc
-    factory.__signature__ = signature
-    return factory
+
+def task_arguments(factory: Callable) -> dict[str, Any]:
+    """Every keyword argument of a suite factory with its default: the factory's own (its
+    ``time_limit`` and the task's defaults it sets), the environment's, then its task's."""
+    own = {
+        k: p.default
+        for k, p in inspect.signature(factory).parameters.items()
+        if p.kind is not p.VAR_KEYWORD
+    }
+    task = {
+        k: p.default
+        for k, p in inspect.signature(factory.task_class).parameters.items()
+        if k != "random"
+    }
+    merged = task | ENVIRONMENT_ARGUMENTS | own
+    return {k: merged[k] for k in dict.fromkeys([*own, *ENVIRONMENT_ARGUMENTS, *task])}
+
+
+def build(factory: Callable, time_limit: float, random, **kwargs) -> control.Environment:
+    """The Environment ``factory`` returns: ``factory.task_class(random=random, **task
+    arguments)`` on the plant and with the options among ``kwargs``
+    (:data:`ENVIRONMENT_ARGUMENTS`); a name that is neither is a TypeError naming it."""
+    env = {k: kwargs.pop(k, default) for k, default in ENVIRONMENT_ARGUMENTS.items()}
+    known = task_arguments(factory)
+    for name in kwargs:
+        if name not in known:
+            raise TypeError(f"{factory.__name__}() got an unexpected keyword argument {name!r}")
+    task_class = factory.task_class
+    check_arguments(task_class, kwargs)
+    task = task_class(random=check_random(random), **kwargs)
+    seed = int(random) if isinstance(random, (int, np.integer)) else None
+    return make_environment(task, time_limit, **env, seed=seed)

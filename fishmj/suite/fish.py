@@ -30,6 +30,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from dm_control.rl import control
 from dm_control.utils import containers, rewards
 
 from fishmj import metrics
@@ -40,7 +41,7 @@ from fishmj.geometry import circle_points, target_error
 from fishmj.paper import paper
 from fishmj.state import PHI, XY, U
 from fishmj.suite.common import TargetTask, WaypointTracker
-from fishmj.suite.environment import task_factory
+from fishmj.suite.environment import build, builds
 from fishmj.suite.physics import FishPhysics
 from fishmj.suite.rewards import step_reward
 from fishmj.validation import check_jitter, check_points, check_pose, check_positive
@@ -258,31 +259,59 @@ class Circle(TargetTask):
 _FIX_POINT = paper()["scenarios"]["fix_point"]
 _CIRCLE = paper()["scenarios"]["circle"]
 
-cruise = SUITE.add("benchmarking")(
-    task_factory(
-        "cruise", Cruise, 30.0, "Random start and target in the pool; success within 0.3 m."
+
+@SUITE.add("benchmarking")
+@builds(Cruise)
+def cruise(time_limit: float = 30.0, random=None, **kwargs) -> control.Environment:
+    """Random start and target in the pool; success within 0.3 m."""
+    return build(cruise, time_limit, random, **kwargs)
+
+
+@SUITE.add("benchmarking", "paper")
+@builds(Cruise)
+def cruise_paper(
+    time_limit: float = 30.0,
+    random=None,
+    start: tuple[float, float, float] = (
+        2.0,
+        2.0,
+        float(np.deg2rad(_FIX_POINT["initial_yaw_deg"])),
+    ),
+    target: tuple[float, float] = (6.0, 6.0),
+    start_jitter: tuple[float, float] = (0.05, float(np.deg2rad(1.0))),
+    **kwargs,
+) -> control.Environment:
+    """Sec. 4.2.1: start yaw -100 deg, start (2, 2), target (6, 6)."""
+    return build(
+        cruise_paper,
+        time_limit,
+        random,
+        start=start,
+        target=target,
+        start_jitter=start_jitter,
+        **kwargs,
     )
-)
-cruise_paper = SUITE.add("benchmarking", "paper")(
-    task_factory(
-        "cruise_paper",
-        Cruise,
-        30.0,
-        "Sec. 4.2.1: start yaw -100 deg, start (2, 2), target (6, 6).",
-        start=(2.0, 2.0, float(np.deg2rad(_FIX_POINT["initial_yaw_deg"]))),
-        target=(6.0, 6.0),
-        start_jitter=(0.05, float(np.deg2rad(1.0))),
+
+
+@SUITE.add("benchmarking", "paper")
+@builds(Circle)
+def circle(
+    time_limit: float = 45.0,
+    random=None,
+    center: tuple[float, float] = tuple(_CIRCLE["center"]),
+    radius: float = _CIRCLE["radius"],
+    points: int = _CIRCLE["points"],
+    switch_distance: float = _CIRCLE["switch_distance"],
+    **kwargs,
+) -> control.Environment:
+    """Sec. 4.2.2: the circle centre (4, 4), radius 2, 200 points, switch 0.3 m."""
+    return build(
+        circle,
+        time_limit,
+        random,
+        center=center,
+        radius=radius,
+        points=points,
+        switch_distance=switch_distance,
+        **kwargs,
     )
-)
-circle = SUITE.add("benchmarking", "paper")(
-    task_factory(
-        "circle",
-        Circle,
-        45.0,
-        "Sec. 4.2.2: the circle centre (4, 4), radius 2, 200 points, switch 0.3 m.",
-        center=tuple(_CIRCLE["center"]),
-        radius=_CIRCLE["radius"],
-        points=_CIRCLE["points"],
-        switch_distance=_CIRCLE["switch_distance"],
-    )
-)

@@ -40,7 +40,7 @@ from fishmj.geometry import Eq1Form, follower_targets, target_error
 from fishmj.paper import paper
 from fishmj.state import PHI, XY
 from fishmj.suite.common import TargetTask, WaypointTracker
-from fishmj.suite.environment import task_factory
+from fishmj.suite.environment import build, builds
 from fishmj.suite.follow_mission import FollowMission
 from fishmj.suite.layouts import Layout, layout_from_dict, load_layout
 from fishmj.suite.leaders import Leader, check_leader
@@ -237,32 +237,46 @@ class School(TargetTask):
         }
 
 
-square = SUITE.add("benchmarking", "paper")(
-    task_factory(
-        "square",
-        School,
-        60.0,
-        "Sec. 4.2.3: the leader on the square (6,2),(6,6),(2,6),(2,2).",
-        layout="square",
+@SUITE.add("benchmarking", "paper")
+@builds(School)
+def square(time_limit: float = 60.0, random=None, layout: str = "square", **kwargs):
+    """Sec. 4.2.3: the leader on the square (6,2),(6,6),(2,6),(2,2)."""
+    return build(square, time_limit, random, layout=layout, **kwargs)
+
+
+@SUITE.add()
+@builds(School)
+def triangle(time_limit: float = 60.0, random=None, layout: str = "triangle", **kwargs):
+    """A triangle patrol (120 deg turns)."""
+    return build(triangle, time_limit, random, layout=layout, **kwargs)
+
+
+@SUITE.add()
+@builds(School)
+def zigzag(time_limit: float = 60.0, random=None, layout: str = "zigzag", **kwargs):
+    """A lawn-mower sweep with two U-turns."""
+    return build(zigzag, time_limit, random, layout=layout, **kwargs)
+
+
+@SUITE.add("benchmarking")
+@builds(School)
+def follow(
+    time_limit: float = 60.0,
+    random=None,
+    leader_controller: Leader | str | None = "los",
+    n_followers: int | None = 1,
+    **kwargs,
+):
+    """The leader is driven by ``leader_controller`` (default los) on the square; the agent
+    drives one follower (``n_followers`` = 1 by default)."""
+    return build(
+        follow,
+        time_limit,
+        random,
+        leader_controller=leader_controller,
+        n_followers=n_followers,
+        **kwargs,
     )
-)
-triangle = SUITE.add()(
-    task_factory("triangle", School, 60.0, "A triangle patrol (120 deg turns).", layout="triangle")
-)
-zigzag = SUITE.add()(
-    task_factory("zigzag", School, 60.0, "A lawn-mower sweep with two U-turns.", layout="zigzag")
-)
-follow = SUITE.add("benchmarking")(
-    task_factory(
-        "follow",
-        School,
-        60.0,
-        "The leader is driven by ``leader_controller`` (default los) on the square; the agent "
-        "drives one follower (``n_followers`` = 1 by default).",
-        leader_controller="los",
-        n_followers=1,
-    )
-)
 
 
 def random_school(
@@ -297,23 +311,17 @@ def random_school(
     )
 
 
-random = SUITE.add()(
-    task_factory(
-        "random",
-        random_school,
-        60.0,
-        "A school on a layout drawn from the seed (``random``): 1-4 followers, their eq (1) "
-        "offsets and the leader's start and turns; the agent drives every fish.",
-    )
-)
+@SUITE.add()
+@builds(random_school)
+def random(time_limit: float = 60.0, random=None, **kwargs):
+    """A school on a layout drawn from the seed (``random``): 1-4 followers, their eq (1)
+    offsets and the leader's start and turns; the agent drives every fish."""
+    return build(SUITE["random"], time_limit, random, **kwargs)  # here ``random`` is the seed
 
 
-mission = SUITE.add()(
-    task_factory(
-        "mission",
-        FollowMission,
-        30.0,  # s: as fish/cruise, the paper's 300 training steps of 0.1 s
-        "The follower trainer's episodes: one follower behind a virtual leader (the analytic "
-        "model, driven by ``leader_controller``) on a random mission drawn per episode.",
-    )
-)
+@SUITE.add()
+@builds(FollowMission)
+def mission(time_limit: float = 30.0, random=None, **kwargs):  # 30 s: the paper's 300 steps
+    """The follower trainer's episodes: one follower behind a virtual leader (the analytic
+    model, driven by ``leader_controller``) on a random mission drawn per episode."""
+    return build(mission, time_limit, random, **kwargs)
