@@ -31,6 +31,7 @@ import numpy as np
 
 from fishmj.controllers import make_controller
 from fishmj.controllers.base import Controller, act_all
+from fishmj.controllers.nmpc import NMPCOptions
 from fishmj.geometry import follower_targets, target_error
 from fishmj.paper import paper
 from fishmj.plants import make_plant
@@ -88,7 +89,7 @@ def compare(fast: str, steps: int, hold: int, compile: bool | None) -> list[dict
     for name, targets in scenarios(hold).items():
         runs = {}
         for solver in ("ipopt", fast):
-            ctrl = make_controller("nmpc", solver=solver, compile=compile)
+            ctrl = make_controller("nmpc", options=NMPCOptions(solver=solver, compile=compile))
             runs[solver] = (*closed_loop(ctrl, targets(), steps), ctrl.summary())
         (s_ref, a_ref, cpu_ref, ref), (s, a, cpu, fst) = runs["ipopt"], runs[fast]
         rows.append(
@@ -118,7 +119,9 @@ def school_period(fast: str, n: int, steps: int, compile: bool | None) -> dict:
     """Per-period solve cost of ``n`` NMPC followers (eq 1 targets in a V behind the leader)."""
     sq = paper()["scenarios"]["square_school"]
     leader = make_controller("los", role="leader")
-    followers = [make_controller("nmpc", solver=fast, compile=compile) for _ in range(n)]
+    followers = [
+        make_controller("nmpc", options=NMPCOptions(solver=fast, compile=compile)) for _ in range(n)
+    ]
     waypoints = Waypoints(np.array(sq["leader_waypoints"]), sq["switch_distance"])
     rank = 1 + np.arange(n) // 2
     d_f = sq["follower_distance"] * rank

@@ -13,7 +13,7 @@ from scipy.integrate import solve_ivp
 from fishmj.cli import main
 from fishmj.controllers import controller_from_spec, parse_spec
 from fishmj.controllers.adapt import OnlineEstimator
-from fishmj.controllers.nmpc import NMPCController
+from fishmj.controllers.nmpc import NMPCController, NMPCOptions
 from fishmj.controllers.pddpg.observation import upstream_target
 from fishmj.dynamics import rk4_hold, rk4_step
 from fishmj.errors import InputError
@@ -131,7 +131,7 @@ def test_the_estimator_stays_at_zero_in_still_water_and_round_trips_its_memory()
 
 
 def test_nmpc_adapt_plans_in_the_estimated_current():
-    ctrl = NMPCController(adapt=True, compile=False, rescue=None)
+    ctrl = NMPCController(options=NMPCOptions(adapt=True, compile=False, rescue=None))
     ctrl.estimator.theta = np.array([0.1, -0.2])
     ctrl.act(STATE, np.array([2.0, 1.0]))
     X, U = ctrl.predicted()

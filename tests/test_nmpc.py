@@ -13,6 +13,7 @@ from fishmj.controllers.base import act_all, action_bounds
 from fishmj.controllers.nmpc import (
     FOLLOWER_STANDOFF,
     NMPCController,
+    NMPCOptions,
     Q,
     crabbed,
     heading_reference,
@@ -121,13 +122,16 @@ def test_solver_bounds_hold_for_the_leader():
 
 def test_fast_solver_agrees_with_ipopt():
     state = np.array([0.5, 0.2, 0.3, 0.2, 0.0, 0.1])
-    a = {name: NMPCController(solver=name).act(state, TARGET) for name in ("condensed", "ipopt")}
+    a = {
+        name: NMPCController(options=NMPCOptions(solver=name)).act(state, TARGET)
+        for name in ("condensed", "ipopt")
+    }
     np.testing.assert_allclose(a["condensed"], a["ipopt"], atol=1e-4)
 
 
 def test_failed_solve_falls_back_to_the_shifted_plan(caplog):
     """A real failure: an overflowing target makes the objective infinite in CasADi."""
-    ctrl = NMPCController(rescue=None)
+    ctrl = NMPCController(options=NMPCOptions(rescue=None))
     state = np.array([0.0, 0.0, 0.5, 0.2, 0.0, 0.0])
     ctrl.act(state, TARGET)
     _, plan = ctrl.predicted()  # already shifted: plan[j] is what step j + 1 would apply
@@ -144,7 +148,7 @@ def test_failed_solve_falls_back_to_the_shifted_plan(caplog):
 
 def test_iteration_cap_fails_safely():
     """max_iter=0 makes every solve fail: the loop keeps running with the safe action."""
-    ctrl = NMPCController(max_iter=0, rescue=None)
+    ctrl = NMPCController(options=NMPCOptions(max_iter=0, rescue=None))
     _, actions = run(ctrl, "analytic", START, TARGET, 3)
     np.testing.assert_array_equal(actions, 0.0)
     assert ctrl.summary()["fallbacks"] == 3
@@ -166,7 +170,7 @@ def test_nan_state_raises():
 
 def test_unknown_solver_is_an_input_error():
     with pytest.raises(InputError, match="solver"):
-        NMPCController(solver="nope")
+        NMPCOptions(solver="nope")
 
 
 def test_heading_reference_unwraps_near_current_heading():
@@ -200,7 +204,7 @@ def test_condensed_is_the_default_and_matches_ipopt_in_closed_loop():
     """The condensed Newton solver (compiled when a compiler is present) follows IPOPT's
     closed loop, from the paper's start, without rescues."""
     runs = {
-        name: run(NMPCController(solver=name), "analytic", START, TARGET, 120)
+        name: run(NMPCController(options=NMPCOptions(solver=name)), "analytic", START, TARGET, 120)
         for name in ("condensed", "ipopt")
     }
     (s_c, a_c), (s_ip, a_ip) = runs["condensed"], runs["ipopt"]
@@ -214,7 +218,7 @@ def test_condensed_plan_is_the_multiple_shooting_solution():
     state = np.array([0.5, 0.2, 0.3, 0.2, 0.0, 0.1])
     plans = {}
     for name in ("condensed", "ipopt"):
-        ctrl = NMPCController(solver=name)
+        ctrl = NMPCController(options=NMPCOptions(solver=name))
         ctrl.act(state, TARGET)
         plans[name] = ctrl._w  # shifted
     np.testing.assert_allclose(plans["condensed"], plans["ipopt"], atol=1e-4)
@@ -229,10 +233,10 @@ def test_condensed_without_compiler_gives_the_same_numbers(monkeypatch):
     """compile=False and FISHMJ_COMPILE=0 fall back to CasADi's virtual machine, same plan."""
     monkeypatch.setenv("FISHMJ_COMPILE", "0")
     state = np.array([0.5, 0.2, 0.3, 0.2, 0.0, 0.1])
-    plain = NMPCController(compile=None)
+    plain = NMPCController(options=NMPCOptions(compile=None))
     assert all(f.fn.class_name() != "External" for f in plain._solver.functions)
     monkeypatch.delenv("FISHMJ_COMPILE")
-    vm = NMPCController(compile=False)
+    vm = NMPCController(options=NMPCOptions(compile=False))
     assert all(f.fn.class_name() != "External" for f in vm._solver.functions)
     built = NMPCController()
     a_plain, a_vm, a_built = (c.act(state, TARGET) for c in (plain, vm, built))
@@ -307,7 +311,7 @@ def test_condensed_agrees_with_ipopt_after_target_switches():
     targets = [np.array([4.0, 3.0]), np.array([1.0, 5.0]), np.array([5.0, 0.0])]
     runs = {}
     for name in ("condensed", "ipopt"):
-        ctrl, plant = NMPCController(solver=name), make_plant("analytic")
+        ctrl, plant = NMPCController(options=NMPCOptions(solver=name)), make_plant("analytic")
         states, actions = [plant.reset(START)[0]], []
         for k in range(90):
             actions.append(ctrl.act(states[-1], targets[k // 30]))

@@ -1,50 +1,15 @@
 """NMPC target following (Sec. 3.2): receding-horizon solves of :mod:`nmpc_problem`, warm-started.
 
-Heading reference. The paper stabilises (x, y, phi) at Lambda_f = (x_d, y_d, phi_d) but does not
-say what phi_d is for a point target. Here phi_d is the bearing from the fish to the target at
-the sampling instant, unwrapped to lie within pi of the measured heading, and held over the
-horizon. Held rather than recomputed per stage from the predicted position because the
-per-stage bearing atan2(y_g - y_k, x_g - x_k) is singular where a predicted position reaches the
-target (the solver would chase a reference that flips by pi), while the held bearing keeps the
-problem smooth and, with Q_phi = 0.2 against Q_xy = 50, only steers the early turn. Unwrapping
-near the current heading makes the fish turn the short way round and keeps phi unbounded, as the
-analytic plant integrates it.
-
-Standoff (``standoff``, a follower's, 0.2 m by default; the leader steers onto its waypoints;
-ours, issue 30):
-the position reference is the point ``standoff`` m short of the target on the fish's line of
-sight to it, so a follower keeps station behind its moving eq (1) point, pointing at it, instead
-of on it, where the bearing (the paper's phi_sg) swings with every centimetre.
-``nmpc+standoff=0`` is the paper's objective (``fishmj reproduce`` runs it); what it measured:
-experiments/nmpc_standoff/README.md and experiments/nmpc_crab/README.md.
-
-Crab (``crab``, on with ``adapt``; ours, issue 30): in a persistent current the standoff point
-turns about the target by the crab angle, the angle from the target's ground velocity to its
-velocity through the water (:func:`crabbed`). A fish there pointing at the target then swims
-the water-relative course that keeps pace, so holding station no longer costs a bearing error.
-The turn is gated by the estimate's speed averaged over ``CRAB_PERSIST`` periods, above what
-the model's still-water mismatch and collisions read, so still water keeps the line of sight.
-
-At a fixed target the fish, which cannot swim backwards or sideways, spirals in and ends
-turning on the spot close to it (no smooth feedback stabilises such a vehicle to a point); the
-fix-point test bounds that distance.
-
-Adaptation (``adapt``, ``"current"`` by default; ``nmpc+adapt=off`` is the fixed model of eqs
-12-17): the OCP's model steps in the water
-current that :mod:`fishmj.controllers.adapt` estimates from the fish's own motion, and with
-``adapt="full"`` (``nmpc+adapt=full``) its inertias are scaled by the estimated k_m,
-parameters of the NLP updated every control period
-(:mod:`fishmj.controllers.nmpc_problem`).
-
-A failed solve never escapes the control loop: after the rescue solver (below) fails too, the
-controller applies the shifted previous solution (or, with none left, zero thrust and zero
-moment), logs it and records ``status = "fallback:<solver status>"``; a rescued step records
-``"rescued:<status>"``.
+:class:`NMPCOptions` holds the solver and objective settings, checked once; the heading
+reference, the follower's standoff and crab, the online adaptation and what a failed solve
+does are decisions recorded in docs/choices.md (its NMPC rows and "Online estimation").
 """
 
 from __future__ import annotations
 
 import logging
+import math
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -52,7 +17,7 @@ import numpy as np
 from fishmj.controllers.adapt import adapt_mode, make_estimator
 from fishmj.controllers.base import Controller, Role
 from fishmj.controllers.nmpc_problem import OCPConfig
-from fishmj.controllers.nmpc_solvers import make_solver
+from fishmj.controllers.nmpc_solvers import SOLVERS, make_solver
 from fishmj.dynamics import ACTION_DIM, CONTROL_PERIOD, STATE_DIM
 from fishmj.errors import InputError
 from fishmj.geometry import wrap_angle
@@ -66,18 +31,109 @@ HORIZON = int(_PAPER["horizon_steps"])
 Q = tuple(_PAPER["Q"])
 R = tuple(_PAPER["R"] * 2)  # printed diag{0.005}: the same weight on both inputs
 K = tuple(_PAPER["K"] * 3)  # printed diag{0.5}: on the three error components
-FOLLOWER_STANDOFF = 0.2  # m: a follower's default standoff (module docstring)
+FOLLOWER_STANDOFF = 0.2  # m: a follower's default standoff (docs/choices.md)
 CRAB_CAP = np.radians(60.0)  # the largest crab angle ``crab`` turns the standoff by
 CRAB_SPEED = 0.1  # m/s: target speed from which the crab angle applies in full
 CRAB_CURRENT = (0.1, 0.15)  # m/s: the persistent estimated current over which it fades in
 CRAB_PERSIST = 30  # control periods: time constant of the estimate's speed that gates the crab
 JUMP_DISTANCE = 0.5  # m: a target step longer than this in one period is a switch, not motion
+SPEC_FIELDS = ("adapt", "standoff", "Q", "crab")  # the options a spec's +option sets
+
+
+@dataclass(frozen=True)
+class NMPCOptions:
+    """NMPC's solver and objective settings, checked when made (InputError naming the field).
+
+    horizon: control periods of the OCP. Q, R, K: eqs 15-16's diagonal weights (Table 1's).
+    solver: ``condensed`` or ``ipopt`` (:data:`fishmj.controllers.nmpc_solvers.SOLVERS`);
+    max_iter caps its iterations (None: the solver's own cap); rescue: the solver that retries
+    a failed solve (None: none); substeps: RK4 steps per period of the model; compile:
+    ``condensed``'s functions built as C (None: when a C compiler is present; False, or
+    ``FISHMJ_COMPILE=0``: CasADi's virtual machine, the same numbers). adapt: ``current``,
+    ``full`` or ``off`` (True: current, False: off), the online estimate in the OCP. standoff:
+    metres a follower keeps short of its target (a leader uses 0). crab: the standoff turned by
+    the crab angle (None: on where it can act, with ``adapt`` and a standoff).
+    """
+
+    horizon: int = HORIZON
+    Q: tuple[float, float, float] = Q
+    R: tuple[float, float] = R
+    K: tuple[float, float, float] = K
+    solver: str = "condensed"
+    max_iter: int | None = None
+    rescue: str | None = "ipopt"
+    substeps: int = 1
+    compile: bool | None = None
+    adapt: bool | str = "current"
+    standoff: float = FOLLOWER_STANDOFF
+    crab: bool | None = None
+
+    def __post_init__(self) -> None:
+        for name, lo in (("horizon", 1), ("substeps", 1), ("max_iter", 0)):
+            value = getattr(self, name)
+            if value is not None or name != "max_iter":
+                object.__setattr__(self, name, _integer(name, value, lo))
+        for name, n in (("Q", 3), ("R", 2), ("K", 3)):
+            object.__setattr__(self, name, _weights(name, getattr(self, name), n))
+        for name, allowed in (("solver", SOLVERS), ("rescue", (*SOLVERS, None))):
+            if getattr(self, name) not in allowed:
+                words = ", ".join(map(str, allowed))
+                raise InputError(f"{name}={getattr(self, name)!r}: expected one of {words}")
+        for name in ("compile", "crab"):
+            if getattr(self, name) not in (None, True, False):
+                raise InputError(f"{name}={getattr(self, name)!r}: expected on, off or None")
+        standoff = self.standoff
+        if isinstance(standoff, bool) or not isinstance(standoff, int | float | np.number):
+            standoff = math.nan
+        if not (math.isfinite(standoff) and standoff >= 0):
+            raise InputError(f"standoff={self.standoff!r}: expected metres >= 0")
+        object.__setattr__(self, "standoff", float(standoff))
+        mode = adapt_mode(self.adapt)
+        if self.crab and mode == "off":
+            raise InputError(
+                f"crab=on with adapt={self.adapt!r}: the crab angle needs the estimated current "
+                "(+adapt=current or full)"
+            )
+        object.__setattr__(self, "adapt", mode)
+
+    def for_role(self, role: Role, **spec) -> NMPCOptions:
+        """These options with ``spec`` (fields of :data:`SPEC_FIELDS`, what a controller spec
+        sets) replaced, checked for a fish of ``role``: a follower's crab needs a standoff."""
+        unknown = [k for k in spec if k not in SPEC_FIELDS]
+        if unknown:
+            raise InputError(
+                f"nmpc: no argument {unknown[0]!r} (expected options=NMPCOptions(...) or one of "
+                f"{', '.join(SPEC_FIELDS)})"
+            )
+        out = replace(self, **spec) if spec else self
+        if out.crab and role == "follower" and out.standoff == 0:
+            raise InputError("crab=on with standoff=0: a follower has no standoff to turn")
+        return out
+
+
+def _integer(name: str, value, lo: int) -> int:
+    """``value`` as an integer >= ``lo`` (an integral float too), else InputError naming it."""
+    ok = isinstance(value, int | float | np.number) and not isinstance(value, bool)
+    if not (ok and math.isfinite(value) and float(value).is_integer() and value >= lo):
+        raise InputError(f"{name}={value!r}: expected an integer >= {lo}")
+    return int(value)
+
+
+def _weights(name: str, value, n: int) -> tuple[float, ...]:
+    """``value`` as ``n`` finite weights >= 0, else InputError naming ``name``."""
+    try:
+        w = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        w = ()
+    if len(w) != n or not all(math.isfinite(v) and v >= 0 for v in w):
+        raise InputError(f"{name}={value!r}: expected {n} finite weights >= 0")
+    return w
 
 
 def standoff_target(state: np.ndarray, target: np.ndarray, standoff: float) -> np.ndarray:
     """The point ``standoff`` m short of ``target`` on the fish's line of sight to it (the
     fish's own position when nearer): the position reference of a follower that keeps station
-    behind its moving eq (1) point instead of on it (``standoff``, module docstring)."""
+    behind its moving eq (1) point instead of on it (``standoff``, docs/choices.md)."""
     offset = np.asarray(target, float) - state[:2]
     d = float(np.hypot(*offset))
     return target - offset * min(standoff / d, 1.0) if d > 0 else np.array(target, float)
@@ -116,19 +172,15 @@ def heading_reference(state: np.ndarray, target: np.ndarray) -> float:
 
 
 class NMPCController(Controller):
-    """Multiple-shooting NMPC with Table 1 weights; ``solver`` is ``condensed`` (default) or
-    ``ipopt`` (see :data:`fishmj.controllers.nmpc_solvers.SOLVERS`); ``max_iter`` caps its
-    iterations; ``compile`` builds ``condensed``'s functions as C (None: when a C compiler is
-    present; False, or ``FISHMJ_COMPILE=0``: CasADi's virtual machine, slower).
+    """Multiple-shooting NMPC with Table 1 weights, set by ``options`` (:class:`NMPCOptions`);
+    ``spec`` are the fields a controller spec sets (``adapt``, ``standoff``, ``Q``, ``crab``:
+    ``nmpc+adapt=off``, ``+standoff=M``, ``+heading=W``, ``+crab=off``), replacing options'.
 
-    When ``solver`` fails, the same problem is solved once more by ``rescue`` (IPOPT by default,
-    None for none) before falling back: Newton's method can stall on an indefinite Hessian from
-    a cold start with the target behind the fish, and IPOPT's solution then warm-starts it.
-
-    Controllers built with equal settings share one compiled solver and keep their own warm
-    starts, so a school of followers is a list of these. ``adapt`` (``"current"``, the
-    default, or True; ``"full"``; ``"off"``) puts the estimated water current, and the mass
-    scale, into the OCP (module docstring).
+    When the solver fails, the same problem is solved once more by ``options.rescue`` before
+    falling back to the shifted previous plan: Newton's method can stall on an indefinite
+    Hessian from a cold start with the target behind the fish, and IPOPT's solution then
+    warm-starts it. Controllers built with equal settings share one compiled solver and keep
+    their own warm starts, so a school of followers is a list of these.
     """
 
     name = "nmpc"
@@ -138,59 +190,39 @@ class NMPCController(Controller):
         role: Role = "follower",
         params: FishParams = TABLE1,
         dt: float = CONTROL_PERIOD,
-        horizon: int = HORIZON,
-        Q: tuple[float, float, float] = Q,
-        R: tuple[float, float] = R,
-        K: tuple[float, float, float] = K,
-        solver: str = "condensed",
-        max_iter: int | None = None,
-        rescue: str | None = "ipopt",
-        substeps: int = 1,
-        compile: bool | None = None,
-        adapt: bool | str = "current",
-        standoff: float = FOLLOWER_STANDOFF,
-        crab: bool | None = None,
+        options: NMPCOptions | None = None,
+        **spec,
     ):
         super().__init__(role, params, dt)
-        if not (np.isfinite(standoff) and standoff >= 0):
-            raise InputError(f"standoff={standoff}: expected metres >= 0")
-        self.standoff = float(standoff) if role == "follower" else 0.0  # a leader reaches waypoints
-        self.check_arguments(role, adapt=adapt, standoff=standoff, crab=crab)
-        self.estimator = make_estimator(adapt, params, self.dt)
-        self.crab = crab is not False and self.estimator is not None and self.standoff > 0
+        self.options = opts = (options or NMPCOptions()).for_role(role, **spec)
+        self.standoff = opts.standoff if role == "follower" else 0.0  # a leader reaches waypoints
+        self.estimator = make_estimator(opts.adapt, params, self.dt)
+        self.crab = opts.crab is not False and self.estimator is not None and self.standoff > 0
         self.config = OCPConfig(
             params,
             self.dt,
-            int(horizon),
-            tuple(map(float, Q)),
-            tuple(map(float, R)),
-            tuple(map(float, K)),
+            opts.horizon,
+            opts.Q,
+            opts.R,
+            opts.K,
             tuple(self.low.tolist()),
             tuple(self.high.tolist()),
-            int(substeps),
-            adapt=adapt_mode(adapt),
+            opts.substeps,
+            adapt=opts.adapt,
         )
-        self.solver_name = solver
-        self.rescue = None if rescue == solver else rescue
-        self._solver = make_solver(self.config, solver, max_iter, compile)
+        self.solver_name = opts.solver
+        self.rescue = None if opts.rescue == opts.solver else opts.rescue
+        self._solver = make_solver(self.config, opts.solver, opts.max_iter, opts.compile)
         self._lbw, self._ubw = self.config.bounds()
         self._xi, self._ui = self.config.layout()
         self.reset()
 
     @classmethod
     def check_arguments(cls, role: Role, **kwargs) -> None:
-        """``crab`` on (None: on where it acts) needs an estimated current (``adapt``) and, for
-        a follower, a standoff to turn."""
-        if not kwargs.get("crab"):
-            return
-        adapt = kwargs.get("adapt", "current")
-        if adapt_mode(adapt) == "off":
-            raise InputError(
-                f"crab=on with adapt={adapt!r}: the crab angle needs the estimated current "
-                "(+adapt=current or full)"
-            )
-        if role == "follower" and kwargs.get("standoff", FOLLOWER_STANDOFF) == 0:
-            raise InputError("crab=on with standoff=0: a follower has no standoff to turn")
+        """The options a spec sets (``kwargs``) checked for a fish of ``role``
+        (:meth:`NMPCOptions.for_role`)."""
+        options = kwargs.pop("options", None) or NMPCOptions()
+        options.for_role(role, **kwargs)
 
     def reset(self) -> None:
         super().reset()
@@ -314,4 +346,4 @@ class NMPCController(Controller):
         return np.concatenate([w[stride:], w[-stride:]])
 
 
-__all__ = ["HORIZON", "K", "NMPCController", "Q", "R", "heading_reference"]
+__all__ = ["HORIZON", "K", "NMPCController", "NMPCOptions", "Q", "R", "heading_reference"]

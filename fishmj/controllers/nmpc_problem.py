@@ -31,7 +31,6 @@ import casadi as ca
 import numpy as np
 
 from fishmj.dynamics import ACTION_DIM, STATE_DIM, rk4_step
-from fishmj.errors import InputError
 from fishmj.params import FishParams
 
 N_PARAMS = STATE_DIM + 3  # measured state, target (x, y), heading reference
@@ -40,7 +39,8 @@ PHI_D = N_PARAMS - 1  # the heading reference's index in p
 
 @dataclass(frozen=True)
 class OCPConfig:
-    """Everything that fixes the NLP; hashable so that equal configurations share one solver."""
+    """Everything that fixes the NLP; hashable so that equal configurations share one solver
+    (its settings checked as :class:`fishmj.controllers.nmpc.NMPCOptions`)."""
 
     params: FishParams
     dt: float
@@ -52,14 +52,6 @@ class OCPConfig:
     high: tuple[float, float]
     substeps: int = 1
     adapt: str = "off"  # "current": p ends with (c_x, c_y); "full": then with k_m
-
-    def __post_init__(self) -> None:
-        if int(self.horizon) != self.horizon or self.horizon < 1:
-            raise InputError(f"horizon={self.horizon}: expected an integer >= 1")
-        for name in ("Q", "R", "K"):
-            w = getattr(self, name)
-            if not all(np.isfinite(w)) or min(w) < 0:
-                raise InputError(f"{name}={list(w)}: expected finite weights >= 0")
 
     @property
     def n_adapted(self) -> int:

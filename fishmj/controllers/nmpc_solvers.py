@@ -10,7 +10,6 @@ import casadi as ca
 from fishmj.controllers.codegen import compiler
 from fishmj.controllers.nmpc_condensed import CondensedNewton
 from fishmj.controllers.nmpc_problem import OCPConfig, build_nlp
-from fishmj.errors import InputError
 
 SOLVERS = ("condensed", "ipopt")
 """Solver names: ``condensed`` (exact Newton on the condensed OCP, compiled to C when a compiler
@@ -36,9 +35,8 @@ def make_solver(
     compile: bool | None = None,
 ):
     """The solver for ``cfg``, shared by every controller with the same settings. ``compile``
-    (None = when a C compiler is present) applies to ``condensed``."""
-    if name not in SOLVERS:
-        raise InputError(f"solver={name!r}: expected one of {', '.join(SOLVERS)}")
+    (None = when a C compiler is present) applies to ``condensed``; ``name`` is one of
+    :data:`SOLVERS` (checked by :class:`fishmj.controllers.nmpc.NMPCOptions`)."""
     if name != "condensed":
         compile = None
     elif compile is None:
