@@ -10,11 +10,9 @@ import csv
 import inspect
 import math
 import re
-import sys
-import types
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Any, Literal, Union, get_args, get_origin
+from typing import Any
 
 import numpy as np
 
@@ -31,17 +29,35 @@ YAW_RATE_MAX = 10.0  # rad/s, |r|
 
 # ----- numbers, seeds, points ------------------------------------------------------------
 def check_number(name: str, value, lo: float, strict: bool, hi: float = math.inf) -> float:
-    """``value`` as a finite float >= ``lo`` (> when ``strict``) and <= ``hi``."""
+    """``value`` as a finite float >= ``lo`` (> when ``strict``) and <= ``hi`` (a bool or a
+    string is not a number)."""
     try:
         number = float(value)
         ok = math.isfinite(number) and (number > lo if strict else number >= lo) and number <= hi
     except (TypeError, ValueError):
         ok = False
+    ok = ok and not isinstance(value, bool | np.bool_ | str | bytes)
     if not ok:
         rel = ">" if strict else ">="
         rng = f" and <= {hi}" if math.isfinite(hi) else ""
         raise InputError(f"{name}={value!r}: expected a finite number {rel} {lo}{rng}")
     return number
+
+
+def check_integer(name: str, value, lo: int = 0) -> int:
+    """``value`` as an int >= ``lo`` (an integral float too; a bool is not one)."""
+    ok = isinstance(value, int | float | np.integer | np.floating)
+    ok = ok and not isinstance(value, bool | np.bool_) and math.isfinite(value)
+    if not (ok and float(value).is_integer() and value >= lo):
+        raise InputError(f"{name}={value!r}: expected an integer >= {lo}")
+    return int(value)
+
+
+def check_flag(name: str, value) -> bool:
+    """``value`` as a bool (on or off), else InputError naming ``name``."""
+    if not isinstance(value, bool | np.bool_):
+        raise InputError(f"{name}={value!r}: expected on or off")
+    return bool(value)
 
 
 def check_positive(name: str, value: float) -> float:
@@ -71,8 +87,14 @@ def check_time_limit(value) -> float:
 
 def check_seed(name: str, seed: int, count: int = 1) -> int:
     """``seed`` when it and the ``count - 1`` seeds after it are in [0, SEED_MAX]."""
-    if isinstance(seed, bool) or int(seed) != seed or not 0 <= seed <= SEED_MAX - (count - 1):
-        span = f" (seeds {seed}..{seed + count - 1} are used)" if count > 1 else ""
+    number = isinstance(seed, int | float | np.integer | np.floating) and math.isfinite(seed)
+    if (
+        not number
+        or isinstance(seed, bool)
+        or int(seed) != seed
+        or not 0 <= seed <= SEED_MAX - (count - 1)
+    ):
+        span = f" (seeds {seed}..{seed + count - 1} are used)" if count > 1 and number else ""
         raise InputError(f"{name} {seed}: expected an integer in [0, {SEED_MAX}]{span}")
     return int(seed)
 
@@ -100,6 +122,18 @@ def check_points(name: str, points, pool: float = POOL_SIZE) -> np.ndarray:
         raise InputError(f"{name}: expected a non-empty list of (x, y) points, got {points!r}")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > pool):
         raise InputError(f"{name}: expected finite points inside the pool [0, {pool}] m")
+    return arr
+
+
+def check_vector(name: str, value, n: int) -> np.ndarray:
+    """``value`` as ``n`` finite numbers (a list or tuple; not a bool or a string), else
+    InputError naming ``name``."""
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        arr = np.zeros(0)
+    if arr.shape != (n,) or isinstance(value, str) or not np.all(np.isfinite(arr)):
+        raise InputError(f"{name}={value!r}: expected {n} finite numbers")
     return arr
 
 
@@ -201,97 +235,23 @@ def argument_names(func: Callable, exclude: Iterable[str] = ()) -> list[str]:
     ]
 
 
-def parse_key_values(option: str, items: Iterable[str], valid: Iterable[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` items as a dict of parsed values; a key not in ``valid`` is an InputError
-    naming ``option`` and the key and listing the valid keys."""
-    valid = list(valid)
+def parse_key_values(
+    option: str, items: Iterable[str], valid: Iterable[str] | None = None
+) -> dict[str, Any]:
+    """``KEY=VALUE`` items as a dict of parsed values; a key not in ``valid`` (None: any key,
+    the caller checks them) is an InputError naming ``option`` and the key and listing the
+    valid keys."""
+    valid = None if valid is None else list(valid)
     out: dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
         key = key.strip()
         if not sep or not key:
             raise InputError(f"{option} {item!r}: expected KEY=VALUE")
-        if key not in valid:
+        if valid is not None and key not in valid:
             raise InputError(f"{option} {key!r}: unknown key; expected one of {', '.join(valid)}")
         out[key] = parse_value(text)
     return out
-
-
-# ----- typed arguments (task and plant arguments, by their annotations) --------------------
-def check_arguments(func: Callable, kwargs: dict[str, Any], exclude: Iterable[str] = ()) -> None:
-    """InputError naming the first of ``kwargs`` that is not of the type ``func``'s signature
-    (a class: its constructor) annotates for it (see :func:`check_typed`)."""
-    hints = annotations(func)
-    for name, value in kwargs.items():
-        if name in hints and name not in exclude:
-            check_typed(name, value, hints[name])
-
-
-def annotations(func: Callable) -> dict[str, Any]:
-    """The annotations of ``func``'s parameters, evaluated (one that cannot be, e.g. a name
-    imported only for type checkers, is left out)."""
-    scope = sys.modules[func.__module__].__dict__
-    out = {}
-    for p in inspect.signature(func).parameters.values():
-        try:
-            out[p.name] = (
-                eval(p.annotation, scope) if isinstance(p.annotation, str) else p.annotation
-            )
-        except Exception:  # noqa: BLE001 - an annotation for type checkers only
-            continue
-    return out
-
-
-def check_typed(name: str, value: Any, hint: Any) -> Any:
-    """``value`` when it is of type ``hint`` (bool, int, float, str, a Literal, tuple[X, Y] or
-    tuple[X, ...], a class, a union of these, None), else InputError naming ``name``: an int
-    stands for a float, any sequence for a tuple; other hints accept anything."""
-    if not _fits(value, hint):
-        raise InputError(f"{name}={value!r}: expected {_describe(hint)}")
-    return value
-
-
-def _fits(value: Any, hint: Any) -> bool:
-    origin, args = get_origin(hint), get_args(hint)
-    if hint is None or hint is type(None):
-        return value is None
-    if origin in (Union, types.UnionType):
-        return any(_fits(value, a) for a in args)
-    if origin is Literal:
-        return isinstance(value, str | bool | int) and value in args
-    if hint is bool:
-        return isinstance(value, bool | np.bool_)
-    if hint in (int, float):
-        kinds = (int, np.integer) if hint is int else (int, float, np.integer, np.floating)
-        return isinstance(value, kinds) and not isinstance(value, bool | np.bool_)
-    if hint is tuple or origin is tuple:
-        if isinstance(value, str | bytes | dict) or not isinstance(value, Sequence | np.ndarray):
-            return False
-        if len(args) == 2 and args[1] is Ellipsis:
-            return all(_fits(v, args[0]) for v in value)
-        return not args or (len(value) == len(args) and all(map(_fits, value, args)))
-    if isinstance(hint, type) and hint is not inspect.Parameter.empty:
-        try:
-            return isinstance(value, hint)
-        except TypeError:  # a Protocol that is not runtime-checkable: checked where it is used
-            return True
-    return True
-
-
-def _describe(hint: Any) -> str:
-    origin, args = get_origin(hint), get_args(hint)
-    if hint is None or hint is type(None):
-        return "none"
-    if origin in (Union, types.UnionType):
-        return " or ".join(_describe(a) for a in args)
-    if origin is Literal:
-        return f"one of {', '.join(map(str, args))}"
-    if hint is tuple or origin is tuple:
-        if len(args) == 2 and args[1] is Ellipsis:
-            return "a comma list of numbers" if args[0] in (int, float) else "a comma list"
-        return f"{len(args)} comma-separated numbers" if args else "a comma list"
-    names = {bool: "on or off", int: "an integer", float: "a number", str: "a name"}
-    return names.get(hint, f"a {getattr(hint, '__name__', hint)}")
 
 
 # ----- files -----------------------------------------------------------------------------

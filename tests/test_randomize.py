@@ -106,7 +106,7 @@ def test_a_changed_hook_source_changes_the_cell(tmp_path, monkeypatch):
 @pytest.mark.parametrize(
     "text, needle",
     [
-        ('[[condition]]\nname = "a"\nknobs = { mass_scal = 2 }', "unknown knob 'mass_scal'"),
+        ('[[condition]]\nname = "a"\nknobs = { mass_scal = 2 }', "knobs 'mass_scal': unknown key"),
         ('[[condition]]\nname = "a"\nmodel = { body_mas = 2 }', "'body_mas': expected FIELD"),
         ('[[condition]]\nname = "a"\n[[condition]]\nname = "a"', "name 'a' given twice"),
         ('[[condition]]\nname = "a"\nplant = "analytic"', "plant 'analytic': expected one of"),

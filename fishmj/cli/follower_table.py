@@ -6,7 +6,7 @@ from __future__ import annotations
 from fishmj.cli.common import add_command, print_json
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
-from fishmj.plants import PLANTS
+from fishmj.plants import PLANTS, check_plant_kwargs, model_knobs
 from fishmj.studies import follower_table as study
 from fishmj.studies.options import parse_list
 from fishmj.validation import check_seed, parse_key_values
@@ -63,8 +63,6 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from fishmj.mjcf import Knobs
-
     if args.seeds < 1:
         raise InputError(f"--seeds {args.seeds}: expected >= 1")
     check_seed("--first-seed", args.first_seed, count=args.seeds)
@@ -74,7 +72,8 @@ def run(args) -> int:
         str(parse_spec(f, "--followers")) for f in parse_list("--followers", args.followers)
     ]
     leader = str(parse_spec(args.leader, "--leader"))
-    knobs = parse_key_values("--plant-arg", args.plant_arg or [], Knobs.__dataclass_fields__)
+    knobs = parse_key_values("--plant-arg", args.plant_arg or [], model_knobs())
+    check_plant_kwargs("mujoco", knobs, "--plant-arg")
     out = study.follower_table(
         followers,
         leader,

@@ -13,7 +13,7 @@ from fishmj.cli.common import add_command, check_options, emit
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.evaluation import episode_metrics, summarize
-from fishmj.plants import PLANTS
+from fishmj.plants import PLANTS, check_plant_kwargs
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.validation import argument_names, check_seed, parse_key_values
 from fishmj.video import VIEWS, VideoOptions, VideoRecorder, check_video_path, gif_every
@@ -89,22 +89,6 @@ class Mission:
         return [self.leader, *followers]
 
 
-def plant_argument_names(plant: str) -> list[str]:
-    """Named arguments of ``plant``'s constructor (the MuJoCo plants' with their model knobs);
-    n_fish comes from the task, and objects (model, params) have no command-line form."""
-    if plant not in PLANTS:
-        raise InputError(f"--plant {plant!r}: expected one of {', '.join(PLANTS)}")
-    if plant == "analytic":
-        from fishmj.plants.analytic import AnalyticPlant
-
-        return argument_names(AnalyticPlant, exclude=("n_fish", "params"))
-    from fishmj.mjcf import Knobs
-    from fishmj.plants.mujoco import MujocoPlant
-
-    own = argument_names(MujocoPlant, exclude=("n_fish", "exact", "model"))
-    return [*own, *Knobs.__dataclass_fields__]
-
-
 def task_factory(name: str):
     """The factory of suite task ``name`` (DOMAIN/TASK), else InputError listing the tasks."""
     if name not in suite.task_names():
@@ -120,9 +104,10 @@ def mission_from_args(args) -> Mission:
     task_args = parse_key_values(
         "--task-arg", args.task_arg or [], argument_names(factory, exclude=_SET_BY_COMMAND)
     )
-    plant_args = parse_key_values(
-        "--plant-arg", args.plant_arg or [], plant_argument_names(args.plant)
-    )
+    if args.plant not in PLANTS:
+        raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
+    plant_args = parse_key_values("--plant-arg", args.plant_arg or [])
+    check_plant_kwargs(args.plant, plant_args, "--plant-arg")
     (leader,) = check_specs(
         "--leader" if args.leader else "--controller", [args.leader or args.controller]
     )

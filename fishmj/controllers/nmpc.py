@@ -23,6 +23,7 @@ from fishmj.errors import InputError
 from fishmj.geometry import wrap_angle
 from fishmj.paper import paper
 from fishmj.params import TABLE1, FishParams
+from fishmj.validation import check_integer, check_number
 
 log = logging.getLogger(__name__)
 
@@ -72,7 +73,7 @@ class NMPCOptions:
         for name, lo in (("horizon", 1), ("substeps", 1), ("max_iter", 0)):
             value = getattr(self, name)
             if value is not None or name != "max_iter":
-                object.__setattr__(self, name, _integer(name, value, lo))
+                object.__setattr__(self, name, check_integer(name, value, lo))
         for name, n in (("Q", 3), ("R", 2), ("K", 3)):
             object.__setattr__(self, name, _weights(name, getattr(self, name), n))
         for name, allowed in (("solver", SOLVERS), ("rescue", (*SOLVERS, None))):
@@ -82,12 +83,7 @@ class NMPCOptions:
         for name in ("compile", "crab"):
             if getattr(self, name) not in (None, True, False):
                 raise InputError(f"{name}={getattr(self, name)!r}: expected on, off or None")
-        standoff = self.standoff
-        if isinstance(standoff, bool) or not isinstance(standoff, int | float | np.number):
-            standoff = math.nan
-        if not (math.isfinite(standoff) and standoff >= 0):
-            raise InputError(f"standoff={self.standoff!r}: expected metres >= 0")
-        object.__setattr__(self, "standoff", float(standoff))
+        object.__setattr__(self, "standoff", check_number("standoff", self.standoff, 0.0, False))
         mode = adapt_mode(self.adapt)
         if self.crab and mode == "off":
             raise InputError(
@@ -109,14 +105,6 @@ class NMPCOptions:
         if out.crab and role == "follower" and out.standoff == 0:
             raise InputError("crab=on with standoff=0: a follower has no standoff to turn")
         return out
-
-
-def _integer(name: str, value, lo: int) -> int:
-    """``value`` as an integer >= ``lo`` (an integral float too), else InputError naming it."""
-    ok = isinstance(value, int | float | np.number) and not isinstance(value, bool)
-    if not (ok and math.isfinite(value) and float(value).is_integer() and value >= lo):
-        raise InputError(f"{name}={value!r}: expected an integer >= {lo}")
-    return int(value)
 
 
 def _weights(name: str, value, n: int) -> tuple[float, ...]:

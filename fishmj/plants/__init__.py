@@ -1,52 +1,35 @@
-"""Plants by name: ``analytic``, ``mujoco``, ``mujoco-exact`` (see ``make_plant``)."""
+"""Plants by name: ``analytic``, ``mujoco``, ``mujoco-exact`` (see ``make_plant``).
+
+Each plant's argument names (:func:`plant_arguments`) and their check
+(:func:`check_plant_kwargs`: names, then the plant's own value checks) live here, for
+``make_plant``, the CLI's ``--plant-arg`` and condition files alike.
+"""
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Callable
 
 from fishmj.errors import InputError
 from fishmj.plants.base import Plant
-from fishmj.validation import check_arguments, check_seed
+from fishmj.validation import argument_names
 
 
 def _analytic(**kw) -> Plant:
     from fishmj.plants.analytic import AnalyticPlant
 
-    known = inspect.signature(AnalyticPlant).parameters
-    for name in kw:
-        if name not in known:  # e.g. a MuJoCo knob such as wake or tail_hz
-            raise InputError(
-                f"{name}: not an argument of the analytic plant (expected one of "
-                f"{', '.join(known)})"
-            )
-    check_arguments(AnalyticPlant, kw)
     return AnalyticPlant(**kw)
 
 
 def _mujoco(**kw) -> Plant:
     from fishmj.plants.mujoco import MujocoPlant
 
-    check_mujoco_arguments(kw)
     return MujocoPlant(exact=False, **kw)
 
 
 def _mujoco_exact(**kw) -> Plant:
     from fishmj.plants.mujoco import MujocoPlant
 
-    check_mujoco_arguments(kw)
     return MujocoPlant(exact=True, **kw)
-
-
-def check_mujoco_arguments(kw: dict) -> None:
-    """The MuJoCo plants' arguments and model knobs (fishmj.mjcf.Knobs) checked by type."""
-    from fishmj.mjcf import Knobs
-    from fishmj.plants.mujoco import MujocoPlant
-
-    check_arguments(MujocoPlant, kw)
-    check_arguments(Knobs, kw)
-    if kw.get("seed") is not None:
-        check_seed("seed", kw["seed"])
 
 
 MUJOCO_PLANTS = ("mujoco", "mujoco-exact")  # plants that are an MjModel/MjData of their own
@@ -56,13 +39,70 @@ PLANTS: dict[str, Callable[..., Plant]] = {
     "mujoco": _mujoco,
     "mujoco-exact": _mujoco_exact,
 }
+SET_BY_CALLER = ("n_fish", "exact")  # the task's fish count; the plant's name
+OBJECTS = ("params", "model")  # arguments that take Python objects (no command-line form)
+
+
+def plant_class(name: str) -> type[Plant]:
+    """The class of plant ``name``, else InputError listing the plants."""
+    if name not in PLANTS:
+        raise InputError(f"plant {name!r}: expected one of {', '.join(PLANTS)}")
+    if name == "analytic":
+        from fishmj.plants.analytic import AnalyticPlant
+
+        return AnalyticPlant
+    from fishmj.plants.mujoco import MujocoPlant
+
+    return MujocoPlant
+
+
+def model_knobs() -> list[str]:
+    """The MuJoCo plants' model knobs (:class:`fishmj.mjcf.Knobs`)."""
+    from fishmj.mjcf import Knobs
+
+    return list(Knobs.__dataclass_fields__)
+
+
+def plant_arguments(name: str, command_line: bool = False) -> list[str]:
+    """The keyword arguments a user may give plant ``name``: its constructor's named arguments
+    (the MuJoCo plants' with their model knobs) but n_fish and exact, which the caller sets;
+    with ``command_line``, also without those taking Python objects (params, model)."""
+    own = argument_names(plant_class(name), SET_BY_CALLER + (OBJECTS if command_line else ()))
+    return own + (model_knobs() if name in MUJOCO_PLANTS else [])
+
+
+def check_plant_kwargs(name: str, kwargs: dict, option: str | None = None) -> dict:
+    """``kwargs`` when each is an argument of plant ``name`` (:func:`plant_arguments`) and its
+    value passes the plant's own check (``check_kwargs``, no model built), else InputError.
+
+    ``option`` names where the values come from (``--plant-arg``, a condition's knobs), which
+    the error then starts with; they hold no Python objects (params, model)."""
+    label = option or "plant_kwargs"
+    if not isinstance(kwargs, dict):
+        raise InputError(f"{label} {kwargs!r}: expected argument names and values")
+    valid = plant_arguments(name, command_line=option is not None)
+    for key in kwargs:
+        if key not in valid:
+            raise InputError(f"{label} {key!r}: unknown key; expected one of {', '.join(valid)}")
+    try:
+        plant_class(name).check_kwargs(kwargs)
+    except InputError as exc:
+        raise InputError(f"{option} {exc}" if option else str(exc)) from None
+    return kwargs
 
 
 def make_plant(name: str, n_fish: int = 1, **kwargs) -> Plant:
-    """Build the plant called ``name`` for ``n_fish`` fish; ``kwargs`` go to its constructor."""
-    if name not in PLANTS:
-        raise InputError(f"plant {name!r}: expected one of {', '.join(PLANTS)}")
+    """Build the plant called ``name`` for ``n_fish`` fish; ``kwargs`` go to its constructor,
+    checked first (:func:`check_plant_kwargs`)."""
+    check_plant_kwargs(name, kwargs)
     return PLANTS[name](n_fish=n_fish, **kwargs)
 
 
-__all__ = ["MUJOCO_PLANTS", "PLANTS", "Plant", "make_plant"]
+__all__ = [
+    "MUJOCO_PLANTS",
+    "PLANTS",
+    "Plant",
+    "check_plant_kwargs",
+    "make_plant",
+    "plant_arguments",
+]

@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from fishmj.dynamics import CONTROL_PERIOD, rk4_step
+from fishmj.errors import InputError
 from fishmj.params import TABLE1, FishParams
 from fishmj.plants.base import Plant
+from fishmj.validation import check_integer
 
 
 class AnalyticPlant(Plant):
@@ -22,9 +24,19 @@ class AnalyticPlant(Plant):
         substeps: int = 1,
     ):
         super().__init__(n_fish, dt)
+        self.check_kwargs({"params": params, "substeps": substeps})
         self.params = params
         self.substeps = int(substeps)
         self._state = np.zeros((self.n_fish, 6))
+
+    @classmethod
+    def check_kwargs(cls, kwargs: dict) -> None:
+        """The base's checks, ``substeps`` an integer >= 1 and ``params`` a FishParams."""
+        super().check_kwargs(kwargs)
+        check_integer("substeps", kwargs.get("substeps", 1), 1)
+        params = kwargs.get("params", TABLE1)
+        if not isinstance(params, FishParams):
+            raise InputError(f"params={params!r}: expected a fishmj.params.FishParams")
 
     @property
     def state(self) -> np.ndarray:

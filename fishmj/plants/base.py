@@ -9,6 +9,7 @@ import numpy as np
 from fishmj.actuators import ACTION_HIGH, ACTION_LOW
 from fishmj.dynamics import ACTION_DIM, CONTROL_PERIOD, STATE_DIM
 from fishmj.errors import InputError
+from fishmj.validation import check_integer, check_positive
 
 ACTION_TOL = 1e-9  # N, N m: rounding past a bound is clipped, not refused
 
@@ -24,14 +25,16 @@ class Plant(ABC):
     name: str = "plant"
 
     def __init__(self, n_fish: int = 1, dt: float = CONTROL_PERIOD):
-        if int(n_fish) != n_fish or n_fish < 1:
-            raise InputError(f"n_fish={n_fish}: expected an integer >= 1")
-        if not np.isfinite(dt) or dt <= 0:
-            raise InputError(f"dt={dt}: expected a finite control period > 0 s")
-        self.n_fish = int(n_fish)
-        self.dt = float(dt)
+        self.n_fish = check_integer("n_fish", n_fish, 1)
+        self.dt = check_positive("dt", dt)
         self.steps = 0
         self.revision = 0  # counts resets and steps: a cached state is current while it holds
+
+    @classmethod
+    def check_kwargs(cls, kwargs: dict) -> None:
+        """InputError naming the first of the constructor arguments ``kwargs`` (but n_fish)
+        whose value the constructor would refuse, without building the plant; here ``dt``."""
+        check_positive("dt", kwargs.get("dt", CONTROL_PERIOD))
 
     def reset(self, states: np.ndarray | None = None) -> np.ndarray:
         """Place every fish at ``states`` ((n_fish, 6) or (6,) for one fish; zeros if None)."""

@@ -28,6 +28,7 @@ from fishmj.params import TABLE1
 from fishmj.plants.base import Plant
 from fishmj.plants.contact import PushInertia
 from fishmj.plants.tail import TailServo, check_phases
+from fishmj.validation import check_integer, check_seed
 from fishmj.wake import WakeModel
 
 # MuJoCo's warnings that it reset an unphysical simulation (accelerations, positions, speeds)
@@ -36,6 +37,19 @@ _UNSTABLE = (
     mujoco.mjtWarning.mjWARN_BADQPOS,
     mujoco.mjtWarning.mjWARN_BADQVEL,
 )
+
+
+def noise_vector(noise_std) -> np.ndarray:
+    """``noise_std`` (one value, or one per state component) as 6 finite stds >= 0."""
+    try:
+        noise = np.asarray(noise_std, dtype=float)
+    except (TypeError, ValueError):
+        noise = np.full(0, np.nan)
+    if noise.size in (1, STATE_DIM) and not isinstance(noise_std, bool | str):
+        noise = np.broadcast_to(noise.reshape(-1), (STATE_DIM,)).copy()
+    if noise.shape != (STATE_DIM,) or not np.all(np.isfinite(noise)) or (noise < 0).any():
+        raise InputError(f"noise_std={noise_std!r}: expected one or 6 finite values >= 0")
+    return noise
 
 
 class MujocoPlant(Plant):
@@ -72,17 +86,10 @@ class MujocoPlant(Plant):
     ):
         super().__init__(n_fish, dt)
         self.name = "mujoco-exact" if exact else "mujoco"
-        if int(delay_steps) != delay_steps or delay_steps < 0:
-            raise InputError(f"delay_steps={delay_steps!r}: expected an integer >= 0")
+        given = {"seed": seed, "delay_steps": delay_steps, "model": model, "n_markers": n_markers}
+        self.check_kwargs(given | {"wake": wake} | knobs)
         self.delay_steps = int(delay_steps)
-        noise = (
-            np.broadcast_to(np.asarray(noise_std, dtype=float), (STATE_DIM,)).copy()
-            if np.size(noise_std) in (1, STATE_DIM)
-            else None
-        )
-        if noise is None or not np.all(np.isfinite(noise)) or (noise < 0).any():
-            raise InputError(f"noise_std={noise_std!r}: expected one or 6 finite values >= 0")
-        self.noise_std = noise
+        noise = self.noise_std = noise_vector(noise_std)
         self._noisy = bool(noise.any())
         self._rng = np.random.default_rng(seed)
         self._noise = np.zeros((self.n_fish, STATE_DIM))
@@ -90,8 +97,6 @@ class MujocoPlant(Plant):
         if built:
             variant = "exact" if exact else "mujoco"
             model = build_model(self.n_fish, variant, n_markers=n_markers, **knobs)
-        elif knobs:
-            raise InputError(f"{next(iter(knobs))}: model knobs need a built model, not model=")
         self.model = model
         self.data = mujoco.MjData(model)
         self.index = FishIndex.of(model)
@@ -130,6 +135,26 @@ class MujocoPlant(Plant):
         self._queue: deque[np.ndarray] = deque()
         self._knobs = dict(knobs)
         self.reset()
+
+    @classmethod
+    def check_kwargs(cls, kwargs: dict) -> None:
+        """The base's checks and those of seed, delay_steps, noise_std, model, n_markers, wake
+        and the model knobs (:class:`fishmj.mjcf.Knobs`), without building a model;
+        ``tail_phase``, one per fish, is checked when the plant is built."""
+        super().check_kwargs(kwargs)
+        if kwargs.get("seed") is not None:
+            check_seed("seed", kwargs["seed"])
+        check_integer("delay_steps", kwargs.get("delay_steps", 0), 0)
+        noise_vector(kwargs.get("noise_std", 0.0))
+        check_integer("n_markers", kwargs.get("n_markers", 0), 0)
+        model = kwargs.get("model")
+        if model is not None and not isinstance(model, mujoco.MjModel):
+            raise InputError(f"model={model!r}: expected a mujoco.MjModel or None")
+        knobs = {k: v for k, v in kwargs.items() if k in Knobs.__dataclass_fields__}
+        if model is not None and knobs:
+            raise InputError(f"{next(iter(knobs))}: model knobs need a built model, not model=")
+        WakeModel.from_knob(kwargs.get("wake"))
+        Knobs(**knobs)
 
     @classmethod
     def from_xml(cls, path: str, dt: float = CONTROL_PERIOD, **kw) -> MujocoPlant:

@@ -17,9 +17,9 @@ or ``{scale = K}``: :mod:`fishmj.suite.randomize`) and ``randomize`` (an entry p
     model = { dof_damping = { scale = 1.5 }, "body_mass[fish0]" = 9.0 }
 
 JSON holds the same as ``{"condition": [{...}, ...]}``. Every condition is checked when the file
-is read (a plant built with its knobs, its edits and hook resolved), so a bad one is an
-InputError naming the file and the condition before anything runs. Cells are keyed by the
-conditions' content and the hook's source.
+is read (its knobs by :func:`fishmj.plants.check_plant_kwargs`, its edits and hook resolved), so
+a bad one is an InputError naming the file and the condition before anything runs. Cells are
+keyed by the conditions' content and the hook's source.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from fishmj.errors import InputError
-from fishmj.plants import MUJOCO_PLANTS, make_plant
+from fishmj.plants import MUJOCO_PLANTS, check_plant_kwargs
 from fishmj.suite.randomize import check_edits, resolve_hook
 
 try:
@@ -81,12 +81,7 @@ def _check(item: Any, label: str) -> dict[str, Any]:
     knobs = item.get("knobs", {})
     if not isinstance(knobs, dict):
         raise InputError(f"{label}: knobs: expected a table of KNOB = VALUE")
-    try:
-        make_plant(plant, n_fish=1, **knobs)
-    except InputError as exc:
-        raise InputError(f"{label}: knobs: {exc}") from None
-    except TypeError as exc:
-        raise InputError(f"{label}: knobs: {exc}") from None
+    check_plant_kwargs(plant, knobs, f"{label}: knobs")
     edits = check_edits(item.get("model", {}), f"{label}: model")
     hook = item.get("randomize")
     if hook is not None:

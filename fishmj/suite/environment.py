@@ -15,7 +15,7 @@ from fishmj.errors import InputError
 from fishmj.suite.common import TargetTask
 from fishmj.suite.physics import FishPhysics
 from fishmj.suite.randomize import Randomization, as_randomization
-from fishmj.validation import check_arguments, check_random, check_time_limit
+from fishmj.validation import check_random, check_time_limit
 
 # what a user may pass to dm_control's Environment (fishmj sets the rest)
 ENVIRONMENT_OPTIONS = tuple(
@@ -130,7 +130,6 @@ def task_factory(
         bound = signature.bind(*args, **kwargs)
         bound.apply_defaults()
         env_args = {k: bound.arguments.pop(k) for k in env_names}
-        check_arguments(task_class, bound.arguments)
         random = env_args.pop("random")
         task = task_class(random=check_random(random), **bound.arguments)
         seed = int(random) if isinstance(random, (int, np.integer)) else None

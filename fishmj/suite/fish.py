@@ -43,7 +43,15 @@ from fishmj.suite.common import TargetTask, WaypointTracker
 from fishmj.suite.environment import task_factory
 from fishmj.suite.physics import FishPhysics
 from fishmj.suite.rewards import step_reward
-from fishmj.validation import check_jitter, check_points, check_pose, check_positive
+from fishmj.validation import (
+    check_flag,
+    check_integer,
+    check_jitter,
+    check_points,
+    check_pose,
+    check_positive,
+    check_vector,
+)
 
 if TYPE_CHECKING:
     from fishmj.suite.episode import Episode
@@ -121,7 +129,7 @@ class Cruise(TargetTask):
         self.fixed_target = None if target is None else check_points("target", [target])[0]
         self.start_jitter = check_jitter(start_jitter)
         self.min_distance = check_positive("min_distance", min_distance)
-        self.terminate_on_success = terminate_on_success
+        self.terminate_on_success = check_flag("terminate_on_success", terminate_on_success)
         self._target = np.zeros(2)
 
     def _start_states(self) -> np.ndarray:
@@ -188,9 +196,9 @@ class Circle(TargetTask):
         check_positive("switch_distance", switch_distance)  # named as the user wrote it
         super().__init__(["leader"], [0], success_distance=switch_distance, random=random)
         radius = check_positive("radius", radius)
-        if int(points) != points or points < 3:
-            raise InputError(f"points={points}: expected an integer >= 3")
-        ring = check_points("center, radius", circle_points(center, radius, int(points), first=1))
+        points = check_integer("points", points, 3)
+        center = check_vector("center", center, 2)
+        ring = check_points("center, radius", circle_points(center, radius, points, first=1))
         self.tracker = WaypointTracker(ring, switch_distance)
         self.start = check_pose("start", start)
         self.start_jitter = check_jitter(start_jitter)

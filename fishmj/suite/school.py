@@ -56,7 +56,7 @@ from fishmj.suite.rewards import (
     route_paid,
     step_reward,
 )
-from fishmj.validation import check_jitter, check_positive
+from fishmj.validation import check_integer, check_jitter, check_positive
 
 if TYPE_CHECKING:
     from fishmj.suite.episode import Episode
@@ -92,10 +92,12 @@ class School(TargetTask):
             layout = load_layout(layout)
         elif isinstance(layout, dict):
             layout = layout_from_dict(layout)
+        elif not isinstance(layout, Layout):
+            raise InputError(f"layout={layout!r}: expected a layout name, dict or Layout")
         self.layout = layout
         available = len(self.layout.d_f)
-        n = available if n_followers is None else n_followers
-        if int(n) != n or not 0 <= n <= available:
+        n = available if n_followers is None else check_integer("n_followers", n_followers)
+        if not 0 <= n <= available:
             raise InputError(f"n_followers={n_followers}: expected an integer in [0, {available}]")
         self.n_followers = int(n)
         if eq1_form not in ("rigid", "printed"):
