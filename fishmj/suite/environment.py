@@ -18,7 +18,7 @@ from fishmj.errors import InputError
 from fishmj.suite.common import TargetTask
 from fishmj.suite.physics import FishPhysics
 from fishmj.suite.randomize import Randomization, as_randomization
-from fishmj.validation import check_arguments, check_random, check_time_limit
+from fishmj.validation import check_random, check_time_limit
 
 # what a user may pass to dm_control's Environment (fishmj sets the rest)
 ENVIRONMENT_OPTIONS = tuple(
@@ -121,8 +121,6 @@ def build(factory: Callable, time_limit: float, random, **kwargs) -> control.Env
     for name in kwargs:
         if name not in known:
             raise TypeError(f"{factory.__name__}() got an unexpected keyword argument {name!r}")
-    task_class = factory.task_class
-    check_arguments(task_class, kwargs)
-    task = task_class(random=check_random(random), **kwargs)
+    task = factory.task_class(random=check_random(random), **kwargs)
     seed = int(random) if isinstance(random, (int, np.integer)) else None
     return make_environment(task, time_limit, **env, seed=seed)
