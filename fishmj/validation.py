@@ -1,18 +1,14 @@
-"""Input validation in one place: each check returns the value it accepts or raises InputError.
+"""Domain checks in one place: numbers, seeds, times, poses, points, states and actions, each
+returning the value it accepts or raising InputError.
 
-The message names the argument (an option, a task or plant argument, a file) and what was
-expected; the CLI prints it as one stderr line and exits 2 (``fishmj.cli.main``).
+The message names the argument (an option, a task or plant argument) and what was expected;
+the CLI prints it as one stderr line and exits 2 (``fishmj.cli.main``). Command-line parsing
+is :mod:`fishmj.arguments`; files a command reads and writes, :mod:`fishmj.paths`.
 """
 
 from __future__ import annotations
 
-import csv
-import inspect
 import math
-import re
-from collections.abc import Callable, Iterable
-from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -149,14 +145,6 @@ def check_pose(name: str, pose) -> np.ndarray:
     return arr
 
 
-def parse_int_list(name: str, text: str) -> list[int]:
-    """Parse ``"1,2,3"`` into integers, or raise InputError naming ``name``."""
-    try:
-        return [int(v) for v in text.split(",")]
-    except ValueError:
-        raise InputError(f"{name} {text!r}: expected comma-separated integers") from None
-
-
 def check_action(action, shape: tuple[int, ...]) -> np.ndarray:
     """A task's normalised action as an (n, 2) float array when it is shaped as ``shape`` (the
     action spec's), (n, 2) or flat, else InputError naming the action and the shape."""
@@ -182,168 +170,3 @@ def check_state(name: str, state: np.ndarray) -> np.ndarray:
             f"{SPEED_MAX:g} m/s and |r| <= {YAW_RATE_MAX:g} rad/s"
         )
     return state
-
-
-def parse_vector(name: str, text: str, n: int) -> np.ndarray:
-    """Parse ``"a,b,c"`` into ``n`` finite floats, or raise InputError naming ``name``."""
-    parts = text.split(",")
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        raise InputError(f"{name} {text!r}: expected {n} comma-separated numbers") from None
-    if len(values) != n or not all(math.isfinite(v) for v in values):
-        raise InputError(f"{name} {text!r}: expected {n} comma-separated finite numbers")
-    return np.array(values)
-
-
-# ----- KEY=VALUE arguments (--task-arg, --plant-arg) -------------------------------------
-_BOOLEANS = {"on": True, "true": True, "yes": True, "off": False, "false": False, "no": False}
-
-
-def parse_value(text: str) -> Any:
-    """A command-line value: a boolean (on/off/true/false/yes/no), a number, a comma list of
-    numbers (a tuple), ``none``, else the string itself."""
-    low = text.strip().lower()
-    if low in _BOOLEANS:
-        return _BOOLEANS[low]
-    if low in ("none", "null"):
-        return None
-    numbers = [_number(p) for p in text.split(",")]
-    if all(v is not None for v in numbers):
-        return numbers[0] if len(numbers) == 1 else tuple(numbers)
-    return text
-
-
-def _number(text: str) -> int | float | None:
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        return float(text)
-    except ValueError:
-        return None
-
-
-def argument_names(func: Callable, exclude: Iterable[str] = ()) -> list[str]:
-    """The named arguments of ``func`` (a class: its constructor), without ``exclude``."""
-    params = inspect.signature(func).parameters.values()
-    return [
-        p.name
-        for p in params
-        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and p.name not in exclude
-    ]
-
-
-def parse_key_values(
-    option: str, items: Iterable[str], valid: Iterable[str] | None = None
-) -> dict[str, Any]:
-    """``KEY=VALUE`` items as a dict of parsed values; a key not in ``valid`` (None: any key,
-    the caller checks them) is an InputError naming ``option`` and the key and listing the
-    valid keys."""
-    valid = None if valid is None else list(valid)
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise InputError(f"{option} {item!r}: expected KEY=VALUE")
-        if valid is not None and key not in valid:
-            raise InputError(f"{option} {key!r}: unknown key; expected one of {', '.join(valid)}")
-        out[key] = parse_value(text)
-    return out
-
-
-# ----- files -----------------------------------------------------------------------------
-def check_output_file(option: str, path: str) -> Path:
-    """``path`` as a Path to write, or InputError naming ``option`` when it is a folder or its
-    folder cannot be created; missing folders are created."""
-    file = Path(path)
-    if file.is_dir():
-        raise InputError(f"{option} {path}: is a folder; expected a file path")
-    check_output_dir(option, str(file.parent))
-    return file
-
-
-def check_not_input(option: str, path: str | None, inputs: dict[str, str]) -> None:
-    """InputError naming ``option`` when output ``path`` is one of the files ``inputs`` (option
-    -> path) reads: writing it would overwrite the input it is made from."""
-    if path is None:
-        return
-    out = Path(path).resolve()
-    for name, src in inputs.items():
-        if out == Path(src).resolve():
-            raise InputError(
-                f"{option} {path}: is the {name} file; expected another file (it would "
-                "overwrite its own input)"
-            )
-
-
-def check_output_dir(option: str, path: str) -> Path:
-    """``path`` as a folder to write into (created if missing), or InputError naming ``option``
-    when it or a folder on its way is a file, or it cannot be created."""
-    folder = Path(path)
-    for p in (folder, *folder.parents):
-        if p.exists():
-            if not p.is_dir():
-                raise InputError(f"{option} {path}: {p} is a file; expected a folder")
-            break
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{option} {path}: cannot create the folder ({exc.strerror})") from None
-    return folder
-
-
-def read_text(name: str, path: str | Path) -> str:
-    """The UTF-8 text of file ``path`` (a byte-order mark, as spreadsheet programs write, is
-    dropped), or InputError naming ``name`` (missing, unreadable or not UTF-8)."""
-    file = Path(path)
-    if not file.is_file():
-        raise InputError(f"{name} {path}: no such file")
-    try:
-        return file.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{name} {path}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise InputError(f"{name} {path}: cannot read ({exc.strerror})") from None
-
-
-def read_csv_columns(path: str, columns: list[str], name: str = "file") -> np.ndarray:
-    """Rows of a CSV whose header is exactly ``columns``, as a float array (T, len(columns))."""
-    reader = csv.reader(read_text(name, path).splitlines())
-    header = next(reader, None)
-    if header is None or [h.strip() for h in header] != columns:
-        raise InputError(f"{path}: expected header {','.join(columns)}, got {header}")
-    rows = []
-    for lineno, row in enumerate(reader, start=2):
-        if not row or all(not c.strip() for c in row):
-            continue
-        try:
-            values = [float(c) for c in row]
-        except ValueError:
-            raise InputError(f"{path} line {lineno}: expected numbers, got {row}") from None
-        if len(values) != len(columns) or not all(math.isfinite(v) for v in values):
-            raise InputError(
-                f"{path} line {lineno}: expected {len(columns)} finite numbers, got {row}"
-            )
-        rows.append(values)
-    if not rows:
-        raise InputError(f"{path}: no data rows")
-    return np.array(rows)
-
-
-_NEGATIVE = re.compile(r"-\.?\d[\d.,eE+\-]*")
-
-
-def join_negative_values(argv: list[str]) -> list[str]:
-    """``["--init", "-50,0,..."]`` -> ``["--init=-50,0,..."]``: argparse takes a value that starts
-    with ``-`` (a negative number list) for an option and rejects it otherwise."""
-    out: list[str] = []
-    for arg in argv:
-        prev = out[-1] if out else ""
-        if _NEGATIVE.fullmatch(arg) and prev.startswith("--") and "=" not in prev:
-            out[-1] = f"{prev}={arg}"
-        else:
-            out.append(arg)
-    return out

@@ -46,7 +46,7 @@ from fishmj.overlays import (
     readout_lines,
     text_box,
 )
-from fishmj.validation import check_output_file
+from fishmj.paths import check_output_file
 
 VIEWS = {"top": (640, 640), "track": (960, 540)}  # camera -> default (width, height)
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".gif")

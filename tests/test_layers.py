@@ -17,6 +17,7 @@ PACKAGE = Path(fishmj.__file__).parent
 LAYERS: dict[str, tuple[str, ...]] = {
     "model": (
         "fishmj.actuators",
+        "fishmj.arguments",
         "fishmj.dynamics",
         "fishmj.energy",
         "fishmj.entrypoints",
@@ -28,6 +29,7 @@ LAYERS: dict[str, tuple[str, ...]] = {
         "fishmj.machine",
         "fishmj.metrics",
         "fishmj.paper",
+        "fishmj.paths",
         "fishmj.params",
         "fishmj.resources",
         "fishmj.state",

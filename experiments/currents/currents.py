@@ -27,13 +27,13 @@ import numpy as np
 from fishmj.cli.common import print_json, study_controllers, study_status
 from fishmj.controllers.spec import parse_spec
 from fishmj.errors import InputError
+from fishmj.paths import check_output_dir
 from fishmj.studies.cells import make_cell, run_cell
 from fishmj.studies.grid import jsonable, run_grid
 from fishmj.studies.options import add_grid_arguments, check_seeds
 from fishmj.studies.robustness_grid import DIRECTIONS, QUICK_TIME_LIMITS, current
 from fishmj.studies.robustness_report import BASELINE
 from fishmj.studies.tables import first_errors, text_table, write_json
-from fishmj.validation import check_output_dir
 
 TASK, PLANT = "school/square", "mujoco"
 CONDITIONS = ("still", *DIRECTIONS)

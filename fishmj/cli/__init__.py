@@ -17,8 +17,8 @@ import pkgutil
 import signal
 import sys
 
+from fishmj.arguments import join_negative_values
 from fishmj.errors import InputError
-from fishmj.validation import join_negative_values
 
 
 class Parser(argparse.ArgumentParser):

@@ -24,7 +24,8 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from fishmj.calibrate import calibrate, save
     from fishmj.errors import InputError
-    from fishmj.validation import check_output_file, check_seed
+    from fishmj.paths import check_output_file
+    from fishmj.validation import check_seed
 
     if args.max_evals < 1:
         raise InputError(f"--max-evals={args.max_evals}: expected an integer >= 1")

@@ -18,9 +18,9 @@ from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
 from fishmj.files import atomic_write_text
 from fishmj.jsonio import dumps
+from fishmj.paths import check_output_dir
 from fishmj.reproduce import cards
 from fishmj.studies.options import parse_list
-from fishmj.validation import check_output_dir
 
 
 def add_parser(sub) -> None:

@@ -20,7 +20,7 @@ from fishmj.controllers.spec import CONTROLLERS, POLICY_FILES, Spec, parse_spec
 from fishmj.errors import InputError
 from fishmj.files import atomic_writer
 from fishmj.jsonio import dumps
-from fishmj.validation import check_output_file
+from fishmj.paths import check_output_file
 
 
 def add_command(sub, name: str, help: str, func) -> argparse.ArgumentParser:

@@ -8,10 +8,10 @@ from fishmj import suite
 from fishmj.cli.common import add_command, print_json, study_controllers, study_status
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
+from fishmj.paths import check_output_dir, check_output_file
 from fishmj.plants import PLANTS
 from fishmj.studies import evaluate, leaderboard
 from fishmj.studies.options import add_grid_arguments, check_seeds, parse_list
-from fishmj.validation import check_output_dir, check_output_file
 
 
 def add_parser(sub) -> None:

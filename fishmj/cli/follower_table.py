@@ -3,13 +3,14 @@ behind one leader (:mod:`fishmj.studies.follower_table`)."""
 
 from __future__ import annotations
 
+from fishmj.arguments import parse_key_values
 from fishmj.cli.common import add_command, print_json
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS, check_plant_kwargs, model_knobs
 from fishmj.studies import follower_table as study
 from fishmj.studies.options import parse_list
-from fishmj.validation import check_seed, parse_key_values
+from fishmj.validation import check_seed
 
 
 def add_parser(sub) -> None:

@@ -6,7 +6,7 @@ import sys
 
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
-from fishmj.validation import check_output_dir
+from fishmj.paths import check_output_dir
 
 PLANTS = ("mujoco", "mujoco-exact")  # the plants with the wake knob
 

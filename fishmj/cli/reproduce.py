@@ -22,9 +22,10 @@ from fishmj.errors import InputError
 from fishmj.files import atomic_write_text
 from fishmj.jsonio import dumps
 from fishmj.paper import paper
+from fishmj.paths import check_output_dir
 from fishmj.plants import PLANTS
 from fishmj.resources import data_path
-from fishmj.validation import check_number, check_output_dir, check_seed
+from fishmj.validation import check_number, check_seed
 
 _P = paper()["pddpg"]
 SWEEP_DIR = data_path("policies", "sweep")

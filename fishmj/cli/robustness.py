@@ -9,11 +9,11 @@ from fishmj import suite
 from fishmj.cli.common import add_command, print_json, study_controllers, study_status
 from fishmj.controllers.spec import grammar
 from fishmj.errors import InputError
+from fishmj.paths import check_output_dir
 from fishmj.studies import robustness
 from fishmj.studies.cells import expand_controllers
 from fishmj.studies.conditions import read_conditions
 from fishmj.studies.options import add_grid_arguments, check_seeds, parse_list
-from fishmj.validation import check_output_dir
 
 
 def add_parser(sub) -> None:

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from tqdm import tqdm
 
 from fishmj import suite
+from fishmj.arguments import parse_key_values
 from fishmj.cli.common import add_command, check_options, emit
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
@@ -16,7 +17,7 @@ from fishmj.plants import PLANTS, check_plant_kwargs
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.environment import task_arguments
 from fishmj.suite.summary import episode_metrics, summarize
-from fishmj.validation import check_seed, parse_key_values
+from fishmj.validation import check_seed
 from fishmj.video import VIEWS, VideoOptions, VideoRecorder, check_video_path, gif_every
 
 DEFAULT_CONTROLLER = "los"

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from fishmj.arguments import parse_vector
 from fishmj.cli.common import add_command, write_csv
 from fishmj.errors import InputError, PlantUnstable
 from fishmj.paper import paper
+from fishmj.paths import check_not_input, read_csv_columns
 from fishmj.plants import PLANTS, make_plant
-from fishmj.validation import check_not_input, check_state, parse_vector, read_csv_columns
+from fishmj.validation import check_state
 
 
 def add_parser(sub) -> None:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from fishmj.arguments import parse_int_list
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
 from fishmj.files import atomic_write_text
 from fishmj.jsonio import dumps
 from fishmj.paper import paper
-from fishmj.validation import check_output_dir, check_seed, parse_int_list
+from fishmj.paths import check_output_dir
+from fishmj.validation import check_seed
 
 _P = paper()["pddpg"]
 

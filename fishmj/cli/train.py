@@ -12,12 +12,14 @@ from typing import Any, Literal, get_args, get_origin
 
 import torch
 
+from fishmj.arguments import parse_key_values
 from fishmj.cli.common import add_command, print_json
 from fishmj.errors import InputError
+from fishmj.paths import check_output_dir, read_text
 from fishmj.plants import PLANTS
 from fishmj.training.config import TrainConfig
 from fishmj.training.episodes import TASKS
-from fishmj.validation import check_output_dir, check_seed, parse_key_values, read_text
+from fishmj.validation import check_seed
 
 # Option strings of a field other than its --field-name (the first shows first in --help).
 OPTION_NAMES = {

@@ -42,10 +42,10 @@ from pathlib import Path
 from typing import Any
 
 from fishmj import entrypoints
+from fishmj.arguments import parse_value
 from fishmj.controllers import entry
 from fishmj.controllers.base import Controller, Role
 from fishmj.errors import InputError
-from fishmj.validation import parse_value
 
 Value = bool | int | float | str
 GRAMMAR = "NAME[:POLICY_FILE][+OPTION[=VALUE]]..."

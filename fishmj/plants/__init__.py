@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from fishmj.arguments import argument_names
 from fishmj.errors import InputError
 from fishmj.plants.base import Plant
-from fishmj.validation import argument_names
 
 
 def _analytic(**kw) -> Plant:

@@ -24,8 +24,8 @@ import numpy as np
 
 from fishmj.errors import InputError
 from fishmj.files import atomic_path
+from fishmj.paths import read_text
 from fishmj.studies import stats
-from fishmj.validation import read_text
 
 
 @dataclass

@@ -12,14 +12,9 @@ import numpy as np
 
 from fishmj.errors import InputError
 from fishmj.geometry import POOL_SIZE, Eq1Form, follower_targets
+from fishmj.paths import read_text
 from fishmj.resources import data_path
-from fishmj.validation import (
-    check_number,
-    check_points,
-    check_pose,
-    check_positive,
-    read_text,
-)
+from fishmj.validation import check_number, check_points, check_pose, check_positive
 
 TASKS_DIR = data_path("tasks")
 MAX_FOLLOWERS = 127  # a school of 128 fish, twice tasks/school64.json
