@@ -33,7 +33,7 @@ import collections
 from typing import TYPE_CHECKING
 
 import numpy as np
-from dm_control.suite import base
+from dm_control.rl import control
 from dm_env import specs
 
 from fishmj import metrics
@@ -77,7 +77,45 @@ class WaypointTracker:
             self.index += 1
 
 
-class TargetTask(base.Task):
+class SuiteTask(control.Task):
+    """``dm_control.suite.base.Task`` as it behaves for fishmj's tasks, without importing
+    ``dm_control.suite`` (which loads every domain of the Control Suite, scipy.ndimage among
+    them: most of a fishmj process's start-up). As there: ``random`` is a RandomState from a
+    seed (or the one given), a new episode ends with ``after_step``, and ``visualize_reward``
+    (off by default) colours the suite's reward materials."""
+
+    def __init__(self, random=None):
+        if not isinstance(random, np.random.RandomState):
+            random = np.random.RandomState(random)
+        self._random = random
+        self._visualize_reward = False
+
+    @property
+    def random(self):
+        """The task's random state (what draws its episodes)."""
+        return self._random
+
+    def initialize_episode(self, physics) -> None:
+        self.after_step(physics)
+
+    def after_step(self, physics) -> None:
+        if self._visualize_reward:
+            from dm_control.suite.base import _set_reward_colors
+
+            _set_reward_colors(physics, np.clip(self.get_reward(physics), 0.0, 1.0))
+
+    @property
+    def visualize_reward(self) -> bool:
+        return self._visualize_reward
+
+    @visualize_reward.setter
+    def visualize_reward(self, value: bool) -> None:
+        if not isinstance(value, bool):
+            raise ValueError(f"Expected a boolean, got {type(value)}.")
+        self._visualize_reward = value
+
+
+class TargetTask(SuiteTask):
     """Fish (indices ``controlled``) steering to per-fish target points.
 
     Subclasses implement ``_start_states``, ``_targets`` and ``_update_targets`` and may add
