@@ -58,12 +58,17 @@ def _random_batch(g: torch.Generator, k: int, n: int = 64) -> dict[str, torch.Te
 @pytest.mark.parametrize("bf16", [False, True])
 def test_stacked_updates_equal_single_updates(bf16):
     """K = 3 stacked slots and three K = 1 agents, same seeds and same batches: after 20 DDPG
-    updates every slot's weights agree (float round-off only)."""
+    updates every slot's weights agree (float round-off only). Hidden layers 64 x 48 as in
+    TINY: the paper's 400 x 300 run the same code ~10x slower (emulated bf16: ~12 s)."""
     torch.set_num_threads(1)
-    cfg = TrainConfig(seeds=[0, 1, 2], lr=1e-3, bf16=bf16)
+    hidden = TINY["hidden"]
+    cfg = TrainConfig(seeds=[0, 1, 2], lr=1e-3, bf16=bf16, hidden=hidden)
     stacked = DDPG(cfg, [torch.Generator().manual_seed(s) for s in cfg.seeds])
     singles = [
-        DDPG(TrainConfig(seeds=[s], lr=1e-3, bf16=bf16), [torch.Generator().manual_seed(s)])
+        DDPG(
+            TrainConfig(seeds=[s], lr=1e-3, bf16=bf16, hidden=hidden),
+            [torch.Generator().manual_seed(s)],
+        )
         for s in cfg.seeds
     ]
     g = torch.Generator().manual_seed(99)
@@ -74,8 +79,9 @@ def test_stacked_updates_equal_single_updates(bf16):
             single_losses = agent.update({f: t[k : k + 1] for f, t in b.items()})
             for a, s in zip(losses, single_losses):
                 assert torch.allclose(a[k], s[0], rtol=1e-5)
-    # Round-off depends on the CPU's matmul kernels (1.3e-6 on an AVX2 CPU, below 1e-6 with
-    # AVX-512); a wrong update is off by about one Adam step, lr = 1e-3, a hundred times more.
+    # Round-off depends on the CPU's matmul kernels (at 400 x 300: 1.3e-6 on an AVX2 CPU, below
+    # 1e-6 with AVX-512; at 64 x 48 less); a wrong update is off by about one Adam step,
+    # lr = 1e-3, a hundred times more.
     for k, agent in enumerate(singles):
         for name in ("actor", "critic", "actor_target", "critic_target"):
             for p_k, p_1 in zip(getattr(stacked, name), getattr(agent, name)):
@@ -204,10 +210,18 @@ def _train_cmd(out: Path, *extra: str) -> list[str]:
     ]
 
 
-def test_resume_after_sigkill_of_real_command(tmp_path):
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory) -> Path:
+    """The uninterrupted 6-episode run of ``_train_cmd`` (in-process): the baseline that the
+    killed and the grown runs must reproduce (each xdist worker runs its own)."""
+    out = tmp_path_factory.mktemp("train") / "full"
+    assert main(_train_cmd(out)[1:]) == 0
+    return out
+
+
+def test_resume_after_sigkill_of_real_command(tmp_path, full_run):
     """The ``fishmj train`` process killed hard after a periodic checkpoint, then the same
     command with ``--resume`` (in-process, as is the baseline): same log, same policy."""
-    assert main(_train_cmd(tmp_path / "full")[1:]) == 0
     proc = subprocess.Popen(_train_cmd(tmp_path / "cut"), stderr=subprocess.DEVNULL)
     log = tmp_path / "cut" / "log.csv"
     while proc.poll() is None and (not log.exists() or len(log.read_text().splitlines()) < 3):
@@ -217,8 +231,8 @@ def test_resume_after_sigkill_of_real_command(tmp_path):
     if proc.returncode == 0:
         pytest.skip("run finished before the signal")
     assert main(_train_cmd(tmp_path / "cut", "--resume")[1:]) == 0
-    assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "cut"))
-    assert _same_policy(tmp_path / "full/policy_s2_np5.npz", tmp_path / "cut/policy_s2_np5.npz")
+    assert np.array_equal(_log(full_run), _log(tmp_path / "cut"))
+    assert _same_policy(full_run / "policy_s2_np5.npz", tmp_path / "cut/policy_s2_np5.npz")
 
 
 def test_sigint_checkpoints_and_resumes_identically(tmp_path):
@@ -291,15 +305,14 @@ def test_train_bad_input_exits_2(argv, word, capsys, tmp_path):
     assert len(err) == 1 and word in err[0]
 
 
-def test_resume_with_more_episodes_is_the_longer_run(tmp_path):
+def test_resume_with_more_episodes_is_the_longer_run(tmp_path, full_run):
     """A finished run of 4 episodes, resumed with ``--episodes 6``, gives the log and policy of
     the 6-episode run; fewer episodes than the run's is refused."""
-    assert main(_train_cmd(tmp_path / "full")[1:]) == 0
     short = [a if a != "6" else "4" for a in _train_cmd(tmp_path / "grown")[1:]]
     assert main(short) == 0
     assert main([*_train_cmd(tmp_path / "grown", "--resume")[1:]]) == 0
-    assert np.array_equal(_log(tmp_path / "full"), _log(tmp_path / "grown"))
-    assert _same_policy(tmp_path / "full/policy_s2_np5.npz", tmp_path / "grown/policy_s2_np5.npz")
+    assert np.array_equal(_log(full_run), _log(tmp_path / "grown"))
+    assert _same_policy(full_run / "policy_s2_np5.npz", tmp_path / "grown/policy_s2_np5.npz")
     fewer = [a if a != "6" else "5" for a in _train_cmd(tmp_path / "grown", "--resume")[1:]]
     assert main(fewer) == 2
 
