@@ -2,9 +2,6 @@
 keyed by the source), ``fishmj.run_episode`` on every policy form, errors naming the spec."""
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -39,20 +36,19 @@ def _scores(result: dict) -> dict[str, float]:
 def test_entry_points_run_in_eval_with_two_workers_and_an_edit_reruns(
     tmp_path, monkeypatch, capsys
 ):
+    """In-process (a subprocess adds only its imports): the two spawned workers start in the
+    study's folder, where they find mine.py."""
     (tmp_path / "mine.py").write_text(DELEGATE.format(name="los"))
     specs = f"mine.py:make,{EXAMPLE}:Pursuit+gain=10,los,zero"
-    cmd = [sys.executable, "-m", "fishmj", *_eval_args(specs, jobs=2)]
-    env = os.environ | {"OMP_NUM_THREADS": "1"}
-    done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, env=env, timeout=300)
-    assert done.returncode == 0, done.stderr[-2000:]
-    first = json.loads(done.stdout.strip().splitlines()[-1])
+    monkeypatch.chdir(tmp_path)
+    assert main(_eval_args(specs, jobs=2)) == 0
+    first = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert first["n_errors"] == 0 and "mine.py:make" in first["aggregate"]
     scores = _scores(first)
     assert scores["mine.py:make"] == scores["los"]  # the same episodes, exactly
     assert scores[f"{EXAMPLE}:Pursuit+gain=10"] > 3 * scores["zero"]  # the example swims
 
     (tmp_path / "mine.py").write_text(DELEGATE.format(name="zero"))
-    monkeypatch.chdir(tmp_path)
     assert main(_eval_args(specs, jobs=1)) == 0  # the same --out: the edited file is rerun
     again = _scores(json.loads(capsys.readouterr().out.strip().splitlines()[-1]))
     assert again["mine.py:make"] == scores["zero"] and again["los"] == scores["los"]

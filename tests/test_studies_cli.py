@@ -9,7 +9,7 @@ import torch
 
 from fishmj.cli import main
 from fishmj.controllers.pddpg.policy import save_policy
-from fishmj.studies import leaderboard
+from fishmj.studies import evaluate, leaderboard, robustness_grid
 
 
 @pytest.fixture(scope="module")
@@ -39,11 +39,21 @@ def policies(tmp_path_factory):
     return folder
 
 
+@pytest.fixture
+def short_cells(monkeypatch):
+    """A smaller budget, the same cells: fish/cruise episodes of --quick robustness capped at
+    8 s (not 20; LOS reaches its target by then, the untrained policies never do) and eval's
+    school/follow at 15 s (not 60: the follower is scored on the first leg)."""
+    monkeypatch.setitem(robustness_grid.QUICK_TIME_LIMITS, "fish/cruise", 8.0)
+    default = evaluate.default_time_limit
+    monkeypatch.setattr(evaluate, "default_time_limit", lambda t: min(default(t), 15.0))
+
+
 def _json(capsys) -> dict:
     return json.loads(capsys.readouterr().out.strip().splitlines()[-1])
 
 
-def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
+def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies, short_cells):
     args = [
         "robustness",
         "--quick",
@@ -92,7 +102,7 @@ def test_robustness_tiny_grid_holds_every_cell(tmp_path, capsys, policies):
     assert f"{out['cell_seconds']:.0f} s of cell time" in (tmp_path / "report.md").read_text()
 
 
-def test_robustness_tiny_grid_runs_the_new_knobs_and_the_headline(tmp_path, capsys):
+def test_robustness_tiny_grid_runs_the_new_knobs_and_the_headline(tmp_path, capsys, short_cells):
     """Drag, thrust and moment gain and asymmetric yaw damping each reach their cells' plant
     (every condition its own plant, each scored differently from the calibrated one), and
     the headline has each controller's mean, worst condition and drop from the twin."""
@@ -157,7 +167,9 @@ def test_robustness_missing_policy_exits_2_naming_the_file(
     assert not captured.out and not (tmp_path / "out" / "cells.jsonl").exists()
 
 
-def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies):
+def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies, short_cells):
+    """On the analytic plant, in this process (the spawned workers of ``--jobs 2``:
+    test_bring_your_own's eval and test_battery's SIGTERM)."""
     assert (
         main(
             [
@@ -168,6 +180,8 @@ def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies):
                 "los,pddpg+np=3",
                 "--policies",
                 str(policies),
+                "--plant",
+                "analytic",
                 "--seeds",
                 "2",
                 "--reps",
@@ -175,7 +189,7 @@ def test_eval_tiny_grid_scores_and_statistics(tmp_path, capsys, policies):
                 "--out",
                 str(tmp_path),
                 "--jobs",
-                "2",
+                "1",
                 "--leaderboard",
                 str(tmp_path / "board.md"),
                 "--json",
