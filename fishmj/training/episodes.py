@@ -20,8 +20,8 @@ import numpy as np
 
 from fishmj.dynamics import CONTROL_PERIOD
 from fishmj.errors import InputError
-from fishmj.mjcf import Knobs
 from fishmj.paper import paper
+from fishmj.plants import check_plant_kwargs
 from fishmj.suite.follow_mission import thrust_scale_range
 from fishmj.training.legacy import RENAMED_TASKS
 
@@ -124,12 +124,9 @@ def _ranges(text: str) -> dict[str, tuple[float, float]]:
             raise InputError(f"task_kwargs randomise {item!r}: expected 0 <= LO <= HI")
         if knob in out:
             raise InputError(f"task_kwargs randomise {text!r}: {knob} is given twice")
-        if knob in Knobs.__dataclass_fields__:  # both ends a model the plant can build
-            for end in (lo, hi):
-                try:
-                    Knobs(**{knob: (end, 0.0) if knob == "current" else end})
-                except InputError as exc:
-                    raise InputError(f"task_kwargs randomise {item!r}: {exc}") from None
+        for end in (lo, hi):  # both ends values the plant takes
+            value = (end, 0.0) if knob == "current" else end
+            check_plant_kwargs("mujoco", {knob: value}, f"task_kwargs randomise {item!r}:")
         out[knob] = (lo, hi)
     return out
 
