@@ -13,7 +13,7 @@ from fishmj.arguments import parse_key_values
 from fishmj.cli.common import add_command, check_options, emit
 from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
-from fishmj.plants import PLANTS, check_plant_kwargs
+from fishmj.plants import PLANTS, check_plant_names
 from fishmj.runner import ControllerPolicy, run_episode
 from fishmj.suite.environment import task_arguments
 from fishmj.suite.summary import episode_metrics, summarize
@@ -108,7 +108,7 @@ def mission_from_args(args) -> Mission:
     if args.plant not in PLANTS:
         raise InputError(f"--plant {args.plant!r}: expected one of {', '.join(PLANTS)}")
     plant_args = parse_key_values("--plant-arg", args.plant_arg or [])
-    check_plant_kwargs(args.plant, plant_args, "--plant-arg")
+    check_plant_names(args.plant, plant_args, "--plant-arg")  # values: when the plant is built
     (leader,) = check_specs(
         "--leader" if args.leader else "--controller", [args.leader or args.controller]
     )

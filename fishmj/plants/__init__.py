@@ -71,12 +71,10 @@ def plant_arguments(name: str, command_line: bool = False) -> list[str]:
     return own + (model_knobs() if name in MUJOCO_PLANTS else [])
 
 
-def check_plant_kwargs(name: str, kwargs: dict, option: str | None = None) -> dict:
-    """``kwargs`` when each is an argument of plant ``name`` (:func:`plant_arguments`) and its
-    value passes the plant's own check (``check_kwargs``, no model built), else InputError.
-
-    ``option`` names where the values come from (``--plant-arg``, a condition's knobs), which
-    the error then starts with; they hold no Python objects (params, model)."""
+def check_plant_names(name: str, kwargs: dict, option: str | None = None) -> dict:
+    """``kwargs`` when each is an argument of plant ``name`` (:func:`plant_arguments`), else
+    InputError starting with ``option`` (where they come from: ``--plant-arg``, a condition's
+    knobs; those hold no Python objects, params or model) and listing the valid names."""
     label = option or "plant_kwargs"
     if not isinstance(kwargs, dict):
         raise InputError(f"{label} {kwargs!r}: expected argument names and values")
@@ -84,6 +82,14 @@ def check_plant_kwargs(name: str, kwargs: dict, option: str | None = None) -> di
     for key in kwargs:
         if key not in valid:
             raise InputError(f"{label} {key!r}: unknown key; expected one of {', '.join(valid)}")
+    return kwargs
+
+
+def check_plant_kwargs(name: str, kwargs: dict, option: str | None = None) -> dict:
+    """:func:`check_plant_names`, then each value by the plant's own check (``check_kwargs``,
+    the one its constructor runs, here without building a model): for values a command takes
+    before it builds anything, its error starting with ``option``."""
+    check_plant_names(name, kwargs, option)
     try:
         plant_class(name).check_kwargs(kwargs)
     except InputError as exc:
@@ -92,9 +98,9 @@ def check_plant_kwargs(name: str, kwargs: dict, option: str | None = None) -> di
 
 
 def make_plant(name: str, n_fish: int = 1, **kwargs) -> Plant:
-    """Build the plant called ``name`` for ``n_fish`` fish; ``kwargs`` go to its constructor,
-    checked first (:func:`check_plant_kwargs`)."""
-    check_plant_kwargs(name, kwargs)
+    """Build the plant called ``name`` for ``n_fish`` fish; ``kwargs`` go to its constructor
+    (their names checked here, their values by the constructor)."""
+    check_plant_names(name, kwargs)
     return PLANTS[name](n_fish=n_fish, **kwargs)
 
 
@@ -103,6 +109,7 @@ __all__ = [
     "PLANTS",
     "Plant",
     "check_plant_kwargs",
+    "check_plant_names",
     "make_plant",
     "plant_arguments",
 ]
