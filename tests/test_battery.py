@@ -149,7 +149,7 @@ def test_an_atomic_write_that_fails_keeps_the_old_file(tmp_path):
 
 
 # ----- caches keyed on what they depend on -----------------------------------------------
-def test_a_replaced_policy_reruns_its_cells(tmp_path, capsys):
+def test_a_replaced_policy_reruns_its_cells(tmp_path, capsys, short_cells):
     policies = tmp_path / "policies"
     policies.mkdir()
     for role in ("leader", "follower"):
@@ -405,7 +405,7 @@ def test_school_random_is_sized_from_each_episode(capsys):
     _refused(capsys, argv, "--followers", "1 followers", "seed 1")
 
 
-def test_school_random_runs_in_eval(tmp_path, capsys):
+def test_school_random_runs_in_eval(tmp_path, capsys, short_cells):
     argv = [*TINY_EVAL, "--tasks", "school/random", "--controllers", "los", "--out", tmp_path]
     code, out, _ = _cli(capsys, argv)
     assert code == 0 and _strict(out[-1])["n_errors"] == 0  # seeds 0, 1: 2 and 1 followers

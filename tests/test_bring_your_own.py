@@ -34,7 +34,7 @@ def _scores(result: dict) -> dict[str, float]:
 
 
 def test_entry_points_run_in_eval_with_two_workers_and_an_edit_reruns(
-    tmp_path, monkeypatch, capsys
+    tmp_path, monkeypatch, capsys, short_cells
 ):
     """In-process (a subprocess adds only its imports): the two spawned workers start in the
     study's folder, where they find mine.py."""

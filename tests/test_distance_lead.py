@@ -67,7 +67,8 @@ def test_the_lead_closes_the_gap_on_a_school_cell():
 
 
 def test_fishmj_run_takes_the_spec_and_names_a_bad_one(capsys):
-    args = ["run", "school/follow", "--plant", "analytic", "--json", "--controller"]
+    args = ["run", "school/follow", "--plant", "analytic", "--json"]
+    args += ["--task-arg", "time_limit=20", "--controller"]  # 20 s: the metric window's end
     assert main([*args, "pddpg+lead=0"]) == 0
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert out["followers"][0]["controller"] == "pddpg+lead=0"

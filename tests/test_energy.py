@@ -54,6 +54,8 @@ def test_school_metrics_hold_every_fishs_energy(capsys):
             "los,nmpc",
             "--plant",
             "mujoco",
+            "--task-arg",
+            "time_limit=20",  # the followers' metric window's end (the task's own: 60 s)
             "--json",
         ],
     )

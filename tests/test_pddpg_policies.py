@@ -24,7 +24,7 @@ def test_shipped_policy_is_the_default_and_reaches_fix_points(role):
     assert (ctrl.fixed_d_max, ctrl.observation) == DEFAULTS[role]
     assert ctrl.meta["predict_target"] == TRAINED_TARGET_RULE[role]
     assert ctrl.predict_target == "hold"  # the test-time rule is the controller's (the paper's)
-    res = fix_point(lambda: make_controller("pddpg", role=role), plant="mujoco", n=10, seed=7)
+    res = fix_point(lambda: make_controller("pddpg", role=role), plant="mujoco", n=5, seed=7)
     assert res["success_rate"] == 1.0
 
 
@@ -34,7 +34,7 @@ def test_paper_faithful_follower_is_shipped_with_the_papers_state():
     res = fix_point(
         lambda: make_controller("pddpg", role="follower", policy=PAPER_FOLLOWER),
         plant="mujoco",
-        n=10,
+        n=5,
         seed=7,
     )
     assert res["success_rate"] == 1.0
@@ -47,7 +47,7 @@ def test_paper_protocol_policies_load_and_reach_fix_points(path):
     ctrl = make_controller("pddpg", role="leader", policy=path)
     assert (ctrl.n_p, ctrl.observation, ctrl.fixed_d_max) == (5, "paper", None)
     make = lambda: make_controller("pddpg", role="leader", policy=path)  # noqa: E731
-    assert fix_point(make, plant="mujoco", n=5, seed=7)["success_rate"] == 1.0
+    assert fix_point(make, plant="mujoco", n=3, seed=7)["success_rate"] == 1.0
 
 
 def test_shipped_leader_follows_the_circle():

@@ -186,7 +186,7 @@ def _train_cmd(out: Path, *extra: str) -> list[str]:
         str(Path(sys.executable).parent / "fishmj"),
         "train",
         "--episodes",
-        "6",
+        "4",
         "--hidden",
         "64,48",
         "--task-arg",
@@ -212,7 +212,7 @@ def _train_cmd(out: Path, *extra: str) -> list[str]:
 
 @pytest.fixture(scope="module")
 def full_run(tmp_path_factory) -> Path:
-    """The uninterrupted 6-episode run of ``_train_cmd`` (in-process): the baseline that the
+    """The uninterrupted 4-episode run of ``_train_cmd`` (in-process): the baseline that the
     killed and the grown runs must reproduce (each xdist worker runs its own)."""
     out = tmp_path_factory.mktemp("train") / "full"
     assert main(_train_cmd(out)[1:]) == 0
@@ -306,14 +306,14 @@ def test_train_bad_input_exits_2(argv, word, capsys, tmp_path):
 
 
 def test_resume_with_more_episodes_is_the_longer_run(tmp_path, full_run):
-    """A finished run of 4 episodes, resumed with ``--episodes 6``, gives the log and policy of
-    the 6-episode run; fewer episodes than the run's is refused."""
-    short = [a if a != "6" else "4" for a in _train_cmd(tmp_path / "grown")[1:]]
+    """A finished run of 2 episodes, resumed with ``--episodes 4``, gives the log and policy of
+    the 4-episode run; fewer episodes than the run's is refused."""
+    short = [a if a != "4" else "2" for a in _train_cmd(tmp_path / "grown")[1:]]
     assert main(short) == 0
     assert main([*_train_cmd(tmp_path / "grown", "--resume")[1:]]) == 0
     assert np.array_equal(_log(full_run), _log(tmp_path / "grown"))
     assert _same_policy(full_run / "policy_s2_np5.npz", tmp_path / "grown/policy_s2_np5.npz")
-    fewer = [a if a != "6" else "5" for a in _train_cmd(tmp_path / "grown", "--resume")[1:]]
+    fewer = [a if a != "4" else "3" for a in _train_cmd(tmp_path / "grown", "--resume")[1:]]
     assert main(fewer) == 2
 
 

@@ -1,6 +1,8 @@
 """Returns rank policies as their missions do (absorbing success), on every plant, and the
 runner, the gymnasium view and the eval score agree on them."""
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -33,12 +35,18 @@ def _episode(controller, plant: str, seed: int, task: str = "fish/cruise"):
     return env, run_episode(env, ControllerPolicy(env.task, [controller]))
 
 
+@functools.cache
+def _los_episode(plant: str, seed: int):
+    """LOS's fish/cruise episode (the same for both ``stop`` cases: run once per process)."""
+    return _episode("los", plant, seed)[1]
+
+
 @pytest.mark.parametrize("plant", PLANTS)
 @pytest.mark.parametrize("stop", [0.6, 0.8])  # the fish comes to rest at about 0.4 m and 0.6 m
 def test_reaching_the_target_outscores_hovering_short_of_it(plant, stop):
     for seed in range(2):
         _, hover = _episode(Hover(stop), plant, seed)
-        _, reach = _episode("los", plant, seed)
+        reach = _los_episode(plant, seed)
         assert not hover.success and reach.success
         assert target_error(hover.states[-1, 0], hover.targets[-1, 0])[0] > 0.3
         assert reach.episode_return > hover.episode_return

@@ -45,9 +45,12 @@ def test_the_policy_acts_as_it_does_in_the_gymnasium_view(model_file):
         obs, *_ = view.step(want)
 
 
-def test_fishmj_eval_scores_it_beside_the_shipped_controllers(model_file, tmp_path, capsys):
+def test_fishmj_eval_scores_it_beside_the_shipped_controllers(
+    model_file, tmp_path, capsys, short_cells
+):
     specs = f"sb3:{model_file},los,zero"
-    args = ["eval", "--tasks", "fish/cruise", "--controllers", specs, "--seeds", "2"]
+    args = ["eval", "--tasks", "fish/cruise", "--controllers", specs, "--seeds", "1"]
+    args += ["--plant", "analytic"]  # a cell of each on the cheaper plant: the spec is the point
     assert main([*args, "--jobs", "1", "--out", str(tmp_path), "--json"]) == 0
     result = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert result["n_errors"] == 0 and f"sb3:{model_file}" in result["aggregate"]

@@ -9,7 +9,7 @@ import torch
 
 from fishmj.cli import main
 from fishmj.controllers.pddpg.policy import save_policy
-from fishmj.studies import evaluate, leaderboard, robustness_grid
+from fishmj.studies import leaderboard
 
 
 @pytest.fixture(scope="module")
@@ -37,16 +37,6 @@ def policies(tmp_path_factory):
             },
         )
     return folder
-
-
-@pytest.fixture
-def short_cells(monkeypatch):
-    """A smaller budget, the same cells: fish/cruise episodes of --quick robustness capped at
-    8 s (not 20; LOS reaches its target by then, the untrained policies never do) and eval's
-    school/follow at 15 s (not 60: the follower is scored on the first leg)."""
-    monkeypatch.setitem(robustness_grid.QUICK_TIME_LIMITS, "fish/cruise", 8.0)
-    default = evaluate.default_time_limit
-    monkeypatch.setattr(evaluate, "default_time_limit", lambda t: min(default(t), 15.0))
 
 
 def _json(capsys) -> dict:

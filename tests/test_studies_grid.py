@@ -45,7 +45,7 @@ def _calls(tmp_path) -> list[int]:
 
 
 def test_killed_run_resumes_without_redoing_finished_cells(tmp_path, cells_module):
-    cells = [{"i": i, "sleep": 0.4} for i in range(8)]
+    cells = [{"i": i, "sleep": 0.25} for i in range(8)]
     out = tmp_path / "cells.jsonl"
     script = textwrap.dedent(f"""
         import json, sys
