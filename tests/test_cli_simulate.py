@@ -60,8 +60,20 @@ def test_simulate_300_random_actions(tmp_path):
         ("tau_u,tau_r\n9,0\n", "outside"),
     ],
 )
-def test_bad_csv_exits_2_with_one_line(tmp_path, text, needle):
+def test_bad_csv_exits_2_with_one_line(tmp_path, capsys, text, needle):
+    """In-process (the command as a process: the next test)."""
     path = _write(tmp_path / "bad.csv", text)
+    assert main(["simulate", "--actions", path]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "bad.csv" in lines[0]
+    assert not captured.out
+
+
+def test_the_command_exits_2_with_one_line_on_a_bad_csv(tmp_path):
+    """The ``fishmj`` process itself: exit status 2 and one stderr line, nothing else (no
+    traceback, no warning from an import)."""
+    path = _write(tmp_path / "bad.csv", "tau_u,tau_r\n1,abc\n")
     proc = subprocess.run(
         [sys.executable, "-m", "fishmj", "simulate", "--actions", path],
         capture_output=True,
@@ -69,7 +81,7 @@ def test_bad_csv_exits_2_with_one_line(tmp_path, text, needle):
     )
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0] and "bad.csv" in lines[0]
+    assert len(lines) == 1 and "line 2" in lines[0] and "bad.csv" in lines[0]
 
 
 def test_bad_init_and_plant_exit_2(tmp_path, capsys):

@@ -255,9 +255,9 @@ def test_box_qp_matches_a_reference_solution():
     H, g = m @ m.T + 0.1 * np.eye(8), rng.normal(size=8) * 5
     lo, hi = -np.ones(8), np.ones(8)
     d, lam, upper, lower = box_qp(H, g, lo, hi, np.zeros(8, bool), np.zeros(8, bool))
-    x = np.zeros(8)
+    x, step = np.zeros(8), 0.5 / np.linalg.norm(H, 2)  # the step's SVD once, not per iteration
     for _ in range(20000):
-        x = np.clip(x - 0.5 / np.linalg.norm(H, 2) * (H @ x + g), lo, hi)
+        x = np.clip(x - step * (H @ x + g), lo, hi)
     np.testing.assert_allclose(d, x, atol=1e-8)
     np.testing.assert_allclose(H @ d + g + lam, 0.0, atol=1e-10)
     assert np.all(lam[upper] >= 0) and np.all(lam[lower] <= 0)
