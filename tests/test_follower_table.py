@@ -1,6 +1,7 @@
 """The follower comparison study (issue 11) on one real cell: numbers, the win rule, the CLI
 (``fishmj follower-table``)."""
 
+import functools
 import json
 
 import numpy as np
@@ -12,6 +13,16 @@ from fishmj.studies.follower_table import follower_table
 
 def main(argv: list[str]) -> int:
     return fishmj_main(["follower-table", *argv])
+
+
+@functools.cache
+def _square_cell(plant: str, leader: str, seed: int = 0, contacts: bool = True) -> dict:
+    """``run_cell`` of a LOS follower on the square (eq (1) printed, 21 s, one seed), once per
+    process: three tests read the shipped leader's analytic cell of seed 0."""
+    from fishmj.studies.follower_table import run_cell
+
+    knobs = None if contacts else {"fish_contacts": False}
+    return run_cell("square", plant, "printed", "los", leader, [seed], 21.0, knobs)
 
 
 def test_one_cell_two_followers():
@@ -101,10 +112,9 @@ def test_leader_may_be_a_policy_file_and_is_the_one_that_swims():
     """``--leader pddpg:PATH`` drives the leader with that file: the shipped leader's file gives
     the figures of ``pddpg``, the paper-faithful follower's file (another actor) others."""
     from fishmj.controllers.pddpg import default_policy
-    from fishmj.studies.follower_table import run_cell
 
     def cell(leader: str) -> dict:
-        return run_cell("square", "analytic", "printed", "los", leader, [0], 21.0)
+        return _square_cell("analytic", leader)
 
     shipped = cell("pddpg")
     assert cell(f"pddpg:{default_policy('leader')}") == shipped
@@ -115,15 +125,16 @@ def test_leader_may_be_a_policy_file_and_is_the_one_that_swims():
 def test_plant_arg_reaches_the_mujoco_cells_only(capsys):
     """``fish_contacts=off`` changes a MuJoCo cell whose LOS follower bumps the leader at the
     first turn, leaves analytic cells alone, and a knob the plants lack is an error."""
-    from fishmj.studies.follower_table import run_cell
 
-    def cell(plant: str, knobs: dict | None) -> dict:
-        return run_cell("square", plant, "printed", "los", "pddpg", [0], 21.0, knobs)
+    def cell(plant: str, contacts: bool) -> dict:
+        return _square_cell(plant, "pddpg", contacts=contacts)
 
-    off = {"fish_contacts": False}
-    ghosts, bumped = cell("mujoco", off)["mean_distance_m"], cell("mujoco", None)["mean_distance_m"]
+    ghosts, bumped = (
+        cell("mujoco", False)["mean_distance_m"],
+        cell("mujoco", True)["mean_distance_m"],
+    )
     assert np.isfinite(ghosts) and np.isfinite(bumped) and ghosts != bumped
-    assert cell("analytic", off) == cell("analytic", None)
+    assert cell("analytic", False) == cell("analytic", True)
     assert main(["--plant-arg", "contacts=off", "--seeds", "1"]) == 2
     assert "fish_contacts" in capsys.readouterr().err
 
@@ -148,7 +159,7 @@ def test_first_seed_picks_the_episodes_seeds(capsys):
     assert shifted["first_seed"] == 1
     one = run_cell("square", "analytic", "printed", "los", "pddpg", [1], 21.0)
     assert shifted["cells"][0]["phi_rmse_deg_per_run"] == one["phi_rmse_deg_per_run"]
-    zero = run_cell("square", "analytic", "printed", "los", "pddpg", [0], 21.0)
+    zero = _square_cell("analytic", "pddpg")
     assert zero["phi_rmse_deg_per_run"] != one["phi_rmse_deg_per_run"]  # the jitter differs
     assert main(["--first-seed", "-1"]) == 2
     assert "--first-seed" in capsys.readouterr().err
