@@ -23,3 +23,30 @@ def short_cells(monkeypatch):
     monkeypatch.setitem(robustness_grid.QUICK_TIME_LIMITS, "fish/cruise", 8.0)
     default = evaluate.default_time_limit
     monkeypatch.setattr(evaluate, "default_time_limit", lambda t: min(default(t), 20.0))
+
+
+# The files whose tests take longest (CPU seconds on a 2-core machine: reproduce ~20, the
+# battery, the trainer ~15, ...) run first, each file's tests together, the rest in the usual
+# order: with README's ``-n auto`` and pyproject's ``--dist worksteal`` the two workers then end
+# on short tests together, and a module's shared fixture or first import (torch._dynamo: the
+# trainer's, bench_train's and SB3's tests) is mostly paid once. A name not found is no error.
+SLOW_FIRST = (
+    "test_reproduce.py",
+    "test_pddpg_trainer.py",
+    "test_bench_train.py",
+    "test_sb3.py",
+    "test_battery.py",
+    "test_pddpg_policies.py",
+    "test_follower_table.py",
+    "test_returns.py",
+    "test_studies_cli.py",
+    "test_pddpg_sweep.py",
+    "test_robustness_report.py",
+    "test_bring_your_own.py",
+    "test_front_door.py",
+)
+
+
+def pytest_collection_modifyitems(config, items):
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the rest as found
