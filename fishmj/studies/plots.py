@@ -6,13 +6,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 from fishmj.files import atomic_path
+
+
+def _pyplot():
+    """matplotlib's pyplot on the file-only Agg backend, imported where a figure is drawn (not
+    by every ``fishmj`` command that imports the studies)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
 
 
 @dataclass
@@ -35,6 +42,7 @@ def save_heatmaps(
     label_w = 0.07 * max(len(r) for p in panels for r in p.rows)
     cell_w = max(max(len(p.cols) for p in panels) * 0.8, 2.0)
     cell_h = max(max(len(p.rows) for p in panels) * 0.32, 1.8)
+    plt = _pyplot()
     fig, axes = plt.subplots(
         nrows,
         ncols,
@@ -81,6 +89,7 @@ def save_heatmaps(
 
 def save_profiles(path: Path, taus: np.ndarray, curves: dict[str, tuple]) -> Path:
     """Performance profiles: per name a (fraction, lo, hi) triple over ``taus``, as a PNG."""
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for name, (frac, lo, hi) in curves.items():
         (line,) = ax.plot(taus, frac, label=name)
@@ -106,6 +115,7 @@ def save_sweep(
     """One sweep's conditions along x, per name a (mean, lo, hi) triple of arrays drawn as
     markers with interval bars (NaN: not drawn), names side by side, as a PNG."""
     x = np.arange(len(labels), dtype=float)
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(max(5.0, 0.6 * len(labels) + 3.0), 3.8), layout="constrained")
     step = 0.6 / max(len(curves), 1)
     for k, (name, (mean, lo, hi)) in enumerate(curves.items()):

@@ -14,13 +14,14 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.stats import t, trim_mean
 
 Stat = Callable[[np.ndarray], np.ndarray]
 
 
 def iqm(scores: np.ndarray) -> np.ndarray:
     """Interquartile mean over the last two axes (runs, tasks); leading axes are kept."""
+    from scipy.stats import trim_mean  # here: scipy.stats takes ~1 s to import
+
     s = np.asarray(scores, dtype=float)
     return trim_mean(s.reshape(*s.shape[:-2], -1), 0.25, axis=-1)
 
@@ -90,6 +91,8 @@ def mean_ci(values, level: float = 0.95) -> dict[str, float]:
     if len(x) < 2:
         mean = float(x[0]) if len(x) else float("nan")
         return {"mean": mean, "ci_low": float("nan"), "ci_high": float("nan")}
+    from scipy.stats import t
+
     mean = float(np.mean(x))
     half = float(t.ppf(0.5 + level / 2, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
     return {"mean": mean, "ci_low": mean - half, "ci_high": mean + half}
