@@ -27,9 +27,9 @@ def short_cells(monkeypatch):
 
 # The files whose tests take longest (CPU seconds on a 2-core machine: reproduce ~20, the
 # battery, the trainer ~15, ...) run first, each file's tests together, the rest in the usual
-# order: with README's ``-n auto`` and pyproject's ``--dist worksteal`` the two workers then end
-# on short tests together, and a module's shared fixture or first import (torch._dynamo: the
-# trainer's, bench_train's and SB3's tests) is mostly paid once. A name not found is no error.
+# order: with README's ``-n auto`` and pyproject's ``--dist loadfile`` (a file on one worker, its
+# module fixtures built once) the two workers then end on short files together. A name not found
+# is no error.
 SLOW_FIRST = (
     "test_reproduce.py",
     "test_pddpg_trainer.py",
