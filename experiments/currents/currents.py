@@ -33,7 +33,7 @@ from fishmj.studies.grid import jsonable, run_grid
 from fishmj.studies.options import add_grid_arguments, check_seeds
 from fishmj.studies.robustness_grid import DIRECTIONS, QUICK_TIME_LIMITS, current
 from fishmj.studies.robustness_report import BASELINE
-from fishmj.studies.tables import first_errors, text_table, write_json
+from fishmj.studies.tables import first_errors, mean_finite, text_table, write_json
 
 TASK, PLANT = "school/square", "mujoco"
 CONDITIONS = ("still", *DIRECTIONS)
@@ -65,19 +65,13 @@ class Setup:
         ]
 
 
-def finite_mean(values: list) -> float:
-    """The mean of the finite ``values`` (NaN when none: an episode ended before the window)."""
-    finite = [v for v in values if v is not None and np.isfinite(v)]
-    return float(np.mean(finite)) if finite else float("nan")
-
-
 def means(results: list[dict]) -> dict:
     """Mean score, followers' score and followers' phi_sg RMSE of episodes."""
     return {
         "score": float(np.mean([r["score"] for r in results])),
-        "followers_score": finite_mean([r["followers_score"] for r in results]),
-        "phi_rmse_deg": finite_mean(
-            [finite_mean([f["phi_rmse_deg"] for f in r["followers"]]) for r in results]
+        "followers_score": mean_finite([r["followers_score"] for r in results]),
+        "phi_rmse_deg": mean_finite(
+            [mean_finite([f["phi_rmse_deg"] for f in r["followers"]]) for r in results]
         ),
     }
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import sys
 from dataclasses import dataclass, field
 
@@ -15,7 +14,7 @@ from fishmj.controllers.spec import grammar, parse_spec
 from fishmj.errors import InputError
 from fishmj.plants import PLANTS, check_plant_names
 from fishmj.runner import ControllerPolicy, run_episode
-from fishmj.suite.environment import task_arguments
+from fishmj.suite.environment import scripted_leader, task_arguments
 from fishmj.suite.summary import episode_metrics, summarize
 from fishmj.validation import check_seed
 from fishmj.video import VIEWS, VideoOptions, VideoRecorder, check_video_path, gif_every
@@ -118,11 +117,7 @@ def mission_from_args(args) -> Mission:
         followers = check_specs("--followers", args.followers.split(","))
     # a task whose leader is scripted by default (school/follow, school/mission) takes it
     # from --leader (else --controller); the result records it
-    scripted = task_arguments(factory).get("leader_controller") not in (
-        None,
-        inspect.Parameter.empty,
-    )
-    extra = {"leader_controller": leader} if scripted else {}
+    extra = {"leader_controller": leader} if scripted_leader(factory) else {}
     return Mission(args.task, args.plant, leader, followers, follower, extra, task_args, plant_args)
 
 

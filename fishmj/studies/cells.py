@@ -35,16 +35,21 @@ from fishmj.controllers import controller_from_spec, parse_spec
 from fishmj.controllers.spec import POLICY_FILES
 from fishmj.files import file_digest
 from fishmj.runner import ControllerPolicy, run_episode
-from fishmj.suite.environment import task_arguments
+from fishmj.suite.environment import scripted_leader, task_arguments
 from fishmj.suite.layouts import layout_path
 from fishmj.suite.randomize import Randomization
 from fishmj.suite.summary import episode_metrics
 
 
+def _factory(task: str):
+    """The suite factory of ``task`` (DOMAIN/TASK)."""
+    domain, name = task.split("/")
+    return getattr(suite, domain).SUITE[name]
+
+
 def _factory_defaults(task: str) -> dict:
     """Keyword defaults of the suite factory of ``task``."""
-    domain, name = task.split("/")
-    defaults = task_arguments(getattr(suite, domain).SUITE[name])
+    defaults = task_arguments(_factory(task))
     return {k: v for k, v in defaults.items() if v is not inspect.Parameter.empty}
 
 
@@ -191,7 +196,7 @@ def cell_environment(cell: dict):
     }
     if "randomize" in cell:
         kwargs["randomize"] = Randomization(**cell["randomize"])
-    if _factory_defaults(cell["task"]).get("leader_controller") is not None:
+    if scripted_leader(_factory(cell["task"])):
         kwargs["leader_controller"] = controller_from_spec(
             cell.get("leader", cell["controller"]), "leader", _policy_dir(cell)
         )

@@ -66,11 +66,11 @@ def group_mean(records: Iterable[dict], key: Callable[[dict], tuple]) -> dict[tu
         }
         for role in ROLE_SCORES:
             if role in results[0]:
-                out[k][role] = _mean_finite([r[role] for r in results])
+                out[k][role] = mean_finite([r[role] for r in results])
     return out
 
 
-def _mean_finite(values: list) -> float:
+def mean_finite(values: list) -> float:
     """The mean of the finite ``values`` (JSON nulls read as NaN), NaN where none is."""
     v = np.array([np.nan if x is None else x for x in values], dtype=float)
     return float(np.nanmean(v)) if np.isfinite(v).any() else float("nan")

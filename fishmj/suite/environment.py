@@ -112,6 +112,12 @@ def task_arguments(factory: Callable) -> dict[str, Any]:
     return {k: merged[k] for k in dict.fromkeys([*own, *ENVIRONMENT_ARGUMENTS, *task])}
 
 
+def scripted_leader(factory: Callable) -> bool:
+    """Whether the factory's task drives its leader by a controller of its own by default
+    (``school/follow``, ``school/mission``), which a caller may replace."""
+    return task_arguments(factory).get("leader_controller") not in (None, inspect.Parameter.empty)
+
+
 def build(factory: Callable, time_limit: float, random, **kwargs) -> control.Environment:
     """The Environment ``factory`` returns: ``factory.task_class(random=random, **task
     arguments)`` on the plant and with the options among ``kwargs``
